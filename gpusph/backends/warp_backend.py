@@ -1,0 +1,91 @@
+"""NVIDIA Warp backend: shared source compiled with ``wp.func``; kernels generated from the specs.
+
+Warp's CPU backend runs a kernel on one thread; on CUDA one thread per particle.
+"""
+
+
+import typing
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import UserError
+from . import codegen
+from .base import Backend
+
+
+def _import_warp():
+    import warp as wp
+
+    wp.config.log_level = wp.LOG_WARNING
+    wp.config.quiet = True
+    wp.config.enable_backward = False  # no adjoints: halves compile time
+    wp.init()
+    return wp
+
+
+class WarpBackend(Backend):
+    name = "warp"
+
+    def __init__(self, device: str = "cpu", precision: str = "f64"):
+        super().__init__(device, precision)
+        wp = self.wp = _import_warp()
+        if device == "cuda" and not wp.is_cuda_available():
+            raise UserError("--device cuda: Warp finds no CUDA device on this machine (use --device cpu)")
+        self.wp_device = wp.get_device("cuda:0" if device == "cuda" else "cpu")
+        self.real = wp.float64 if precision == "f64" else wp.float32
+        self.vec = wp.vec3d if precision == "f64" else wp.vec3f
+        self._types = {codegen.REAL_ARRAY: self.real, codegen.VEC_ARRAY: self.vec, codegen.INT_ARRAY: wp.int32}
+        self._module = None
+
+    def primitives(self) -> dict[str, Any]:
+        wp = self.wp
+
+        @wp.func
+        def atomic_inc(array: wp.array(dtype=wp.int32), index: int):
+            return wp.atomic_add(array, index, 1)
+
+        return {
+            "real": self.real, "vec3": self.vec, "to_int": wp.int32, "sqrt": wp.sqrt, "pow": wp.pow,
+            "floor": wp.floor, "fabs": wp.abs, "fmin": wp.min, "fmax": wp.max, "dot": wp.dot,
+            "cross": wp.cross, "static": wp.static, "atomic_inc": atomic_inc, "wp": wp,
+            "A_real": wp.array(dtype=self.real), "A_vec": wp.array(dtype=self.vec),
+            "A_int": wp.array(dtype=wp.int32), "A_n": wp.int32,
+        }
+
+    def constant(self, value: float) -> Any:
+        return self.wp.float64(value)
+
+    def device_function(self, f: Callable, namespace: dict) -> Callable:
+        annotations = {arg: typing.Any for arg in codegen.argument_names(f)}
+        return self.wp.func(codegen.rebind(f, namespace, annotations), module=namespace["__name__"])
+
+    def make_kernel(self, spec: codegen.KernelSpec, namespace: dict) -> Callable:
+        source = codegen.kernel_source(spec, lambda kind: f"A_{kind}", "    i = wp.tid()\n", "    ")
+        kernel = self.wp.kernel(codegen.exec_generated(source, namespace, spec.name), module=namespace["__name__"])
+        wp, device = self.wp, self.wp_device
+
+        def launch(n: int, *arrays):
+            if n > 0:
+                wp.launch(kernel, dim=n, inputs=[n, *arrays], device=device)
+
+        return launch
+
+    def array(self, kind: str, n: int) -> Any:
+        return self.wp.zeros(max(n, 1), dtype=self._types[kind], device=self.wp_device)
+
+    def from_numpy(self, kind: str, values: np.ndarray) -> Any:
+        dtype = np.int32 if kind == codegen.INT_ARRAY else self.np_real
+        return self.wp.array(np.ascontiguousarray(values, dtype=dtype), dtype=self._types[kind], device=self.wp_device)
+
+    def to_numpy(self, array: Any) -> np.ndarray:
+        return array.numpy().copy()
+
+    def copy_into(self, target: Any, values: np.ndarray) -> None:
+        dtype = np.int32 if target.dtype == self.wp.int32 else self.np_real
+        host = self.wp.array(np.ascontiguousarray(values, dtype=dtype), dtype=target.dtype, device="cpu")
+        self.wp.copy(target, host)
+
+    def synchronize(self) -> None:
+        self.wp.synchronize_device(self.wp_device)
+

@@ -1,0 +1,46 @@
+"""The run log: one CSV row of conserved quantities per step, rewritten atomically."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+
+COLUMNS = ("step", "time", "dt", "E_kin", "E_int", "E_tot", "px", "py", "pz", "mass", "h_max")
+
+
+def atomic_write_text(path: str, text: str) -> None:
+    """Write a text file so that a reader sees the old content or the new one, never a part."""
+    directory = os.path.dirname(os.path.abspath(path))
+    tmp = os.path.join(directory, f".{os.path.basename(path)}.tmp-{os.getpid()}")
+    try:
+        with open(tmp, "w", newline="") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def write_diagnostics(path: str, rows: list[dict]) -> None:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
+    atomic_write_text(path, buffer.getvalue())
+
+
+def read_diagnostics(path: str) -> dict:
+    """Columns of a diagnostics file as lists of floats."""
+    with open(path, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    return {key: [float(row[key]) for row in rows] for key in (rows[0].keys() if rows else COLUMNS)}
+
+
+def write_json(path: str, data: dict) -> None:
+    atomic_write_text(path, json.dumps(data, indent=2, sort_keys=True) + "\n")

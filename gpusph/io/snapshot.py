@@ -1,0 +1,208 @@
+"""HDF5 particle snapshots in the GADGET-2/GADGET-4 layout.
+
+The layout (``/Header`` attributes + ``/PartType0`` datasets) is what yt's
+Gadget HDF5 frontend recognises, so snapshots can be opened with
+``yt.load``.  Only gas particles (type 0) are written; masses are stored
+per particle, hence ``MassTable`` is all zeros.
+
+GADGET only knows a scalar ``BoxSize``; our boxes may be non-cubic, so the
+scalar is the largest edge (the cube yt assumes then encloses the box) and
+the true edges are written to the extra attribute ``BoxSizeVector``.
+
+String attributes are stored as fixed-length byte strings, as GADGET does
+(yt calls ``.decode()`` on ``Header/Code``); ``read_snapshot`` decodes them
+back to ``str``.  yt merges the ``/Parameters`` attributes into the header
+dict, so parameter names may not shadow Header attributes.
+
+Writes are atomic: the file is written to a hidden temporary in the target
+directory and moved into place with ``os.replace``, so a reader never sees
+a half-written snapshot and a failed rewrite leaves the old file intact.
+"""
+
+import os
+
+import h5py
+import numpy as np
+
+__all__ = ["write_snapshot", "read_snapshot", "snapshot_name"]
+
+SMOOTHING_LENGTH_CONVENTION = (
+    "kernel support radius h: W(r, h) = 0 for r >= h (GADGET/yt convention)"
+)
+
+_STANDARD_FIELDS = (
+    ("Coordinates", "coordinates", 2),
+    ("Velocities", "velocities", 2),
+    ("Masses", "masses", 1),
+    ("InternalEnergy", "internal_energy", 1),
+    ("Density", "density", 1),
+    ("SmoothingLength", "smoothing_length", 1),
+    ("Entropy", "entropy", 1),
+    ("Pressure", "pressure", 1),
+)
+
+
+def snapshot_name(index):
+    """File name of snapshot number ``index``: ``snapshot_%04d.hdf5``."""
+    return "snapshot_%04d.hdf5" % index
+
+
+def _float_array(name, value, ndim, n):
+    """Per-particle float array; float32/float64 are kept, anything else -> float64."""
+    arr = np.asarray(value)
+    if arr.dtype not in (np.float32, np.float64):
+        arr = arr.astype(np.float64)
+    expected = (n, 3) if ndim == 2 else (n,)
+    if arr.shape != expected:
+        raise ValueError(f"{name} must have shape {expected}, got {arr.shape}")
+    return arr
+
+
+def _ids_array(ids, n):
+    arr = np.asarray(ids)
+    if arr.shape != (n,):
+        raise ValueError(f"ids must have shape ({n},), got {arr.shape}")
+    if not np.issubdtype(arr.dtype, np.integer):
+        raise TypeError("ids must be integers")
+    if arr.size and arr.min() < 0:
+        raise ValueError("ids must be non-negative")
+    return arr.astype(np.uint64)
+
+
+def _header(time, box_size, dim, n, double):
+    box = np.asarray(box_size, dtype=np.float64)
+    if box.shape != (3,):
+        raise ValueError(f"box_size must have 3 entries, got shape {box.shape}")
+    if int(dim) not in (1, 2, 3):
+        raise ValueError(f"dim must be 1, 2 or 3, got {dim}")
+    npart = np.zeros(6, dtype=np.uint64)
+    npart[0] = n
+    zero = np.int32(0)
+    return {
+        "NumPart_ThisFile": npart.astype(np.uint32),
+        "NumPart_Total": npart,
+        "NumPart_Total_HighWord": np.zeros(6, dtype=np.uint32),
+        "MassTable": np.zeros(6, dtype=np.float64),
+        "Time": np.float64(time),
+        "Redshift": np.float64(0.0),
+        "BoxSize": np.float64(box.max()),
+        "BoxSizeVector": box,
+        "NumFilesPerSnapshot": np.int32(1),
+        "Dimension": np.int32(dim),
+        "Flag_Sfr": zero,
+        "Flag_Cooling": zero,
+        "Flag_StellarAge": zero,
+        "Flag_Metals": zero,
+        "Flag_Feedback": zero,
+        "Flag_DoublePrecision": np.int32(1 if double else 0),
+        "Flag_IC_Info": zero,
+        "Omega0": np.float64(0.0),
+        "OmegaLambda": np.float64(0.0),
+        "HubbleParam": np.float64(1.0),
+    }
+
+
+def _attr(value):
+    """Value as stored in HDF5: str -> fixed-length UTF-8 bytes, rest unchanged."""
+    return np.bytes_(value.encode("utf-8")) if isinstance(value, str) else value
+
+
+def _check_parameter(key, value, header):
+    if key in header or key in ("NumFiles", "Massarr"):  # yt merges Parameters into Header
+        raise ValueError(f"parameter {key!r} would shadow a Header attribute in yt")
+    if not isinstance(value, (str, bool, int, float, np.bool_, np.integer, np.floating)):
+        raise TypeError(f"parameter {key!r} must be str/int/float/bool, got {type(value).__name__}")
+
+
+def write_snapshot(path, *, time, box_size, dim, coordinates, velocities, ids, masses,
+                   internal_energy, density, smoothing_length, entropy, pressure,
+                   extra_datasets=None, attributes=None, parameters=None):
+    """Write one gas-particle snapshot atomically to ``path``.
+
+    ``coordinates`` and ``velocities`` are (N, 3) (zeros in unused
+    dimensions), the other per-particle arrays (N,).  Float arrays keep their
+    float32/float64 dtype; ids are stored as uint64.  ``extra_datasets``
+    (name -> (N, ...) array) go to ``/PartType0`` as well, ``attributes``
+    are extra ``/Header`` attributes and ``parameters`` become attributes of
+    a ``/Parameters`` group (values str/int/float/bool).
+    """
+    # Validate everything before touching the file system.
+    coordinates = np.asarray(coordinates)
+    if coordinates.ndim != 2:
+        raise ValueError(f"coordinates must have shape (N, 3), got {coordinates.shape}")
+    n = coordinates.shape[0]
+    given = dict(coordinates=coordinates, velocities=velocities, masses=masses,
+                 internal_energy=internal_energy, density=density,
+                 smoothing_length=smoothing_length, entropy=entropy, pressure=pressure)
+    datasets = {name: _float_array(arg, given[arg], ndim, n)
+                for name, arg, ndim in _STANDARD_FIELDS}
+    datasets["ParticleIDs"] = _ids_array(ids, n)
+    for name, value in (extra_datasets or {}).items():
+        if name in datasets or name in ("header", "parameters"):
+            raise ValueError(f"extra dataset name {name!r} is reserved")
+        arr = np.asarray(value)
+        if arr.ndim == 0 or arr.shape[0] != n:
+            raise ValueError(f"extra dataset {name!r} must have length {n} along axis 0")
+        datasets[name] = arr
+
+    header = _header(time, box_size, dim, n, datasets["Coordinates"].dtype == np.float64)
+    for key, value in (attributes or {}).items():
+        if key in header:
+            raise ValueError(f"attribute {key!r} clashes with a standard Header attribute")
+        if value is None:
+            raise TypeError(f"attribute {key!r} is None")
+        header[key] = value
+    parameters = dict(parameters or {})
+    for key, value in parameters.items():
+        _check_parameter(key, value, header)
+
+    path = os.fspath(path)
+    directory, name = os.path.split(os.path.abspath(path))
+    tmp = os.path.join(directory, f".{name}.tmp-{os.getpid()}")
+    try:
+        with h5py.File(tmp, "w") as f:
+            hdr = f.create_group("Header")
+            for key, value in header.items():
+                hdr.attrs[key] = _attr(value)
+            if parameters:
+                par = f.create_group("Parameters")
+                for key, value in parameters.items():
+                    par.attrs[key] = _attr(value)
+            part = f.create_group("PartType0")
+            for key, arr in datasets.items():
+                part.create_dataset(key, data=arr)
+            part["SmoothingLength"].attrs["convention"] = _attr(SMOOTHING_LENGTH_CONVENTION)
+        with open(tmp, "rb") as fh:  # make the bytes durable before the rename
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.remove(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def _attr_value(value):
+    """h5py attribute -> python/numpy value (byte strings are decoded to str)."""
+    if isinstance(value, bytes):
+        return value.decode("utf-8")
+    return value
+
+
+def read_snapshot(path):
+    """Read a snapshot written by ``write_snapshot`` (or any GADGET HDF5 gas file).
+
+    Returns a dict with ``header`` (Header attributes), ``parameters``
+    (``/Parameters`` attributes, empty if absent) and one numpy array per
+    ``/PartType0`` dataset, keyed by dataset name.
+    """
+    with h5py.File(os.fspath(path), "r") as f:
+        out = {
+            "header": {k: _attr_value(v) for k, v in f["Header"].attrs.items()},
+            "parameters": ({k: _attr_value(v) for k, v in f["Parameters"].attrs.items()}
+                           if "Parameters" in f else {}),
+        }
+        for key, dset in f["PartType0"].items():
+            out[key] = dset[()]
+    return out

@@ -1,0 +1,165 @@
+"""Running a scene end to end: build it, evolve it, write snapshots, the run log and the comparison."""
+
+from __future__ import annotations
+
+import glob
+import os
+import sys
+import time as wallclock
+from dataclasses import asdict, replace
+
+import numpy as np
+
+from . import __version__
+from .errors import UserError
+from .io.diagnostics import write_diagnostics, write_json
+from .io.snapshot import snapshot_name, write_snapshot
+from .scenes import SCENES
+from .scenes.base import parse_settings
+from .simulation import Parameters, Simulation
+
+MARKER = "gpusph_run.json"
+
+
+def prepare_output(out: str) -> None:
+    """Use ``out`` only if it is new, empty, or an earlier gpusph run (whose own files are replaced):
+    nothing a user wrote there is touched."""
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise UserError(f"--out {out}: exists and is not a directory")
+    os.makedirs(out, exist_ok=True)
+    entries = [e for e in os.listdir(out) if not e.startswith(".")]
+    if entries and MARKER not in entries:
+        raise UserError(f"--out {out}: directory is not empty and holds no earlier gpusph run; "
+                        "choose another --out")
+    for stale in glob.glob(os.path.join(out, "snapshot_*.hdf5")):
+        os.remove(stale)
+
+
+def write_particles(path: str, sim: Simulation, parameters: dict) -> None:
+    data = sim.particles()
+    d = sim.domain
+    write_snapshot(
+        path, time=sim.time, box_size=tuple(float(s) for s in d.size), dim=d.dim,
+        coordinates=data["pos"].astype(sim.backend.np_real), velocities=data["vel"].astype(sim.backend.np_real),
+        ids=data["ids"], masses=data["mass"].astype(sim.backend.np_real),
+        internal_energy=data["internal_energy"].astype(sim.backend.np_real),
+        density=data["rho"].astype(sim.backend.np_real), smoothing_length=data["h"].astype(sim.backend.np_real),
+        entropy=data["entropy"].astype(sim.backend.np_real), pressure=data["pressure"].astype(sim.backend.np_real),
+        attributes={"Code": "gpusph " + __version__}, parameters=parameters)
+
+
+class Progress:
+    """A one-line progress bar on stderr (a line per 10% when stderr is not a terminal)."""
+
+    def __init__(self, t_end: float, enabled: bool = True):
+        self.t_end, self.enabled = t_end, enabled
+        self.tty = sys.stderr.isatty()
+        self.last_print = 0.0
+        self.last_decile = -1
+        self.start = wallclock.perf_counter()
+
+    def update(self, sim: Simulation) -> None:
+        if not self.enabled:
+            return
+        fraction = min(sim.time / self.t_end, 1.0) if self.t_end > 0 else 1.0
+        now = wallclock.perf_counter()
+        decile = int(fraction * 10)
+        if self.tty and (now - self.last_print > 0.2 or fraction >= 1):
+            bar = "#" * int(30 * fraction)
+            sys.stderr.write(f"\r[{bar:<30}] t = {sim.time:.4g} / {self.t_end:.4g}  step {sim.step_count}  "
+                             f"{now - self.start:.1f} s")
+            sys.stderr.flush()
+            self.last_print = now
+        elif not self.tty and decile > self.last_decile:
+            sys.stderr.write(f"t = {sim.time:.4g} / {self.t_end:.4g}  step {sim.step_count}  "
+                             f"{now - self.start:.1f} s\n")
+            self.last_decile = decile
+
+    def close(self) -> None:
+        if self.enabled and self.tty:
+            sys.stderr.write("\n")
+
+
+def build_scene(scene: str, dim: int | None = None, n: int | None = None, settings=()):
+    if scene not in SCENES:
+        raise UserError(f"unknown scene '{scene}' (choose from {', '.join(SCENES)})")
+    module = SCENES[scene]
+    dim = module.DIMS[0] if dim is None else dim
+    if dim not in module.DIMS:
+        raise UserError(f"{scene} runs in {', '.join(map(str, module.DIMS))}D, not {dim}D")
+    n = module.DEFAULT_N[dim] if n is None else n
+    if n < 1:
+        raise UserError(f"--n must be positive (got {n})")
+    physics, scene_settings = parse_settings(settings, module.SETTINGS)
+    parameters = replace(Parameters(), **{**getattr(module, "DEFAULT_PARAMETERS", {}), **physics})
+    parameters.check()
+    return module.build(dim, n, scene_settings, parameters), dim, n, scene_settings
+
+
+def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend: str | None = None,
+              device: str | None = None, precision: str = "f64", t_end: float | None = None,
+              out: str | None = None, snap_every: float | None = None, settings=(), progress: bool = True,
+              max_steps: int | None = None) -> dict:
+    """Run a scene; returns a summary (metrics against the reference, timings, conservation)."""
+    setup, dim, n, scene_settings = build_scene(scene, dim, n, settings)
+    t_end = setup.t_end if t_end is None else t_end
+    snap_every = setup.snap_every if snap_every is None else snap_every
+    if not t_end >= 0:
+        raise UserError(f"--t-end must be >= 0 (got {t_end})")
+    if not snap_every > 0:
+        raise UserError(f"--snap-every must be > 0 (got {snap_every})")
+    if out:
+        prepare_output(out)
+    started = wallclock.perf_counter()
+    sim = Simulation(setup.particles, setup.domain, setup.parameters, backend=backend, device=device,
+                     precision=precision)
+    startup = wallclock.perf_counter() - started
+    record = {"scene": scene, "dim": dim, "n": n, "backend": sim.backend.name, "device": sim.backend.device,
+              "precision": sim.backend.precision, "n_particles": sim.n, "t_end": t_end,
+              "parameters": asdict(setup.parameters), "scene_settings": scene_settings, "version": __version__}
+    snapshot_parameters = {"Scene": scene, "Backend": sim.backend.name, "Device": sim.backend.device,
+                           "Precision": sim.backend.precision, "Gamma": setup.parameters.gamma,
+                           "ArtificialViscosityAlpha": setup.parameters.alpha, "Kernel": setup.parameters.kernel,
+                           "Formulation": "entropy (Springel & Hernquist 2002)"}
+    rows = [sim.initial.row()]
+    snapshots = []
+    if out:
+        write_json(os.path.join(out, MARKER), {**record, "status": "running"})
+
+    def on_output(s: Simulation) -> None:
+        if out:
+            path = os.path.join(out, snapshot_name(len(snapshots)))
+            write_particles(path, s, snapshot_parameters)
+            snapshots.append(os.path.basename(path))
+            write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
+
+    bar = Progress(t_end, progress)
+
+    def on_step(diag) -> None:
+        rows.append(diag.row())
+        bar.update(sim)
+
+    on_output(sim)
+    output_times = np.arange(1, int(np.floor(t_end / snap_every + 1e-9)) + 1) * snap_every
+    loop_start = wallclock.perf_counter()
+    sim.run(t_end, output_times=output_times, on_output=on_output, on_step=on_step, max_steps=max_steps)
+    sim.backend.synchronize()
+    loop_time = wallclock.perf_counter() - loop_start
+    bar.close()
+    if sim.time < t_end and out:  # stopped by max_steps: keep the last state too
+        on_output(sim)
+    initial, final = sim.initial, sim.last
+    scale = max(abs(initial.e_tot), 1e-300)
+    summary = {
+        **record, "steps": sim.step_count, "time": sim.time, "startup_s": startup, "loop_s": loop_time,
+        "particle_steps_per_s": sim.n * sim.step_count / loop_time if loop_time > 0 else None,
+        "energy_error": (final.e_tot - initial.e_tot) / scale,
+        "momentum": list(final.momentum), "grid_rebuilds": sim.grid_rebuilds, "snapshots": snapshots,
+    }
+    if setup.compare is not None:
+        summary["metrics"] = setup.compare(sim.particles(), sim.time)
+    if out:
+        write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
+        write_json(os.path.join(out, MARKER), {**summary, "status": "finished"})
+    summary["simulation"] = sim
+    return summary

@@ -1,0 +1,72 @@
+"""What a scene is: initial conditions, a box, default parameters, an end time and a reference to compare.
+
+A scene module defines ``NAME``, ``DESCRIPTION``, ``RESOLUTION_HELP`` (what ``--n`` means), ``DIMS``,
+``DEFAULT_N`` (per dimension), ``SETTINGS`` (its own ``--set`` keys with defaults) and
+``build(dim, n, settings) -> Setup``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from typing import Callable
+
+from ..errors import UserError
+from ..grid import Domain
+from ..simulation import Parameters, Particles
+
+
+@dataclass
+class Setup:
+    particles: Particles
+    domain: Domain
+    parameters: Parameters
+    t_end: float
+    snap_every: float
+    compare: Callable[[dict, float], dict] | None = None  # (particle data, time) -> metrics
+    info: dict = field(default_factory=dict)
+
+
+PARAMETER_KEYS = tuple(f.name for f in fields(Parameters))
+
+
+def parse_value(text: str):
+    """A --set value: bool, int, float or string."""
+    lowered = text.lower()
+    if lowered in ("true", "yes", "on"):
+        return True
+    if lowered in ("false", "no", "off"):
+        return False
+    for cast in (int, float):
+        try:
+            return cast(text)
+        except ValueError:
+            pass
+    return text
+
+
+def parse_settings(pairs, scene_settings: dict) -> tuple[dict, dict]:
+    """Split KEY=VALUE pairs into (Parameters overrides, scene settings), checking the keys."""
+    physics, scene = {}, dict(scene_settings)
+    for pair in pairs or ():
+        if "=" not in pair:
+            raise UserError(f"--set expects KEY=VALUE, got '{pair}'")
+        key, _, text = pair.partition("=")
+        key = key.strip().replace("-", "_")
+        value = parse_value(text.strip())
+        if key in PARAMETER_KEYS:
+            physics[key] = value
+        elif key in scene_settings:
+            default = scene_settings[key]
+            if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+                value = float(value)
+            if type(value) is not type(default):
+                raise UserError(f"--set {key}: expected a {type(default).__name__}, got '{text}'")
+            scene[key] = value
+        else:
+            known = ", ".join(sorted(PARAMETER_KEYS + tuple(scene_settings)))
+            raise UserError(f"--set: unknown key '{key}' (known: {known})")
+    for key, value in physics.items():
+        expected = {f.name: f.type for f in fields(Parameters)}[key]
+        if "float" in str(expected) and isinstance(value, int) and not isinstance(value, bool):
+            physics[key] = float(value)
+    return physics, scene

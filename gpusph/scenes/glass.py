@@ -1,0 +1,74 @@
+"""Glass initial conditions: particles relaxed by the code itself into a disordered, uniform, periodic tile.
+
+Lattices bias SPH: when a flow stretches a lattice along one axis (a rarefaction, a shock), the planes of
+particles move apart and the density estimate with ~48 neighbours is off by tens of percent in 3D. A glass
+has no preferred direction. It is made as SWIFT's and GADGET's glass files are, but with SPH pressure forces:
+random points in a periodic unit box, uniform entropy, evolved with the velocities damped after every step
+until the density is uniform. The result is cached on disk (``$GPUSPH_CACHE`` or ``~/.cache/gpusph``), so it
+is made once per machine.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..grid import Domain
+
+
+def cache_dir() -> str:
+    return os.environ.get("GPUSPH_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "gpusph")
+
+
+def relax_glass(dim: int, per_side: int, seed: int = 0, steps: int = 300, damping: float = 0.2,
+                backend: str | None = None) -> np.ndarray:
+    """Positions (N, 3) of a periodic glass of per_side^dim particles in the unit box [0, 1)^dim."""
+    from ..simulation import Parameters, Particles, Simulation
+
+    rng = np.random.default_rng(seed)
+    n = per_side ** dim
+    pos = np.zeros((n, 3))
+    pos[:, :dim] = rng.random((n, dim))
+    domain = Domain(dim, (0.0, 0.0, 0.0), tuple(1.0 if a < dim else 0.0 for a in range(3)),
+                    tuple(a < dim for a in range(3)))
+    particles = Particles(pos=pos, vel=np.zeros_like(pos), mass=np.full(n, 1.0 / n), entropy=np.ones(n),
+                          h=np.full(n, 2.5 / per_side))
+    sim = Simulation(particles, domain, Parameters(gamma=5.0 / 3.0, courant=0.2), backend=backend)
+    for _ in range(steps):
+        sim.step(sim.last.dt_next)
+        sim.scale_velocities(1.0 - damping)
+    data = sim.particles()
+    order = np.argsort(data["ids"])
+    return data["pos"][order]
+
+
+def glass(dim: int, per_side: int, seed: int = 0) -> np.ndarray:
+    """The cached glass tile (made on first use)."""
+    path = os.path.join(cache_dir(), f"glass_{dim}d_{per_side}_seed{seed}.npy")
+    if os.path.exists(path):
+        return np.load(path)
+    positions = relax_glass(dim, per_side, seed)
+    os.makedirs(cache_dir(), exist_ok=True)
+    tmp = f"{path}.tmp-{os.getpid()}.npy"
+    np.save(tmp, positions)
+    os.replace(tmp, path)
+    return positions
+
+
+def tile(unit: np.ndarray, tile_size: float, lower, upper, dim: int) -> np.ndarray:
+    """Copies of a unit-box tile scaled to ``tile_size`` filling [lower, upper) (whole tiles on each axis)."""
+    counts = []
+    for axis in range(3):
+        if axis < dim:
+            count = (upper[axis] - lower[axis]) / tile_size
+            if abs(count - round(count)) > 1e-9:
+                raise ValueError(f"the region is not a whole number of glass tiles on axis {axis}")
+            counts.append(int(round(count)))
+        else:
+            counts.append(1)
+    offsets = np.stack(np.meshgrid(*[np.arange(c) for c in counts], indexing="ij"), axis=-1).reshape(-1, 3)
+    pos = (unit[None, :, :] + offsets[:, None, :]) * tile_size
+    pos = pos.reshape(-1, 3) + np.asarray(lower, dtype=float)
+    pos[:, dim:] = 0.0
+    return pos

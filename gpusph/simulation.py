@@ -1,0 +1,358 @@
+"""The step loop: backend-agnostic, drives the grid, the two passes and the leapfrog integrator.
+
+One step (kick-drift-kick leapfrog with a global Courant time step, as GADGET-2 does it):
+
+    kick_drift   v += a dt/2, A += dA/dt dt/2, x += v dt, predict v and A at t + dt
+    grid         cell of each particle, counting sort, physical reorder by cell
+    density      h iteration on the seed's constraint, rho, f_i, P_i, c_i   (retried on a larger grid if a
+                 particle's h outgrows the cells)
+    force        a_i, dA_i/dt, signal velocities -> local time steps
+    kick         v += a dt/2, A += dA/dt dt/2
+    reduce       conserved quantities, the next dt, the largest h (one small host transfer)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Callable
+
+import numpy as np
+
+from . import backends as backends_pkg
+from .backends import loops
+from .backends.base import Backend, KernelConfig
+from .backends.codegen import INT_ARRAY, REAL_ARRAY, VEC_ARRAY
+from .errors import UserError
+from .grid import Domain, GridPlan, plan_grid
+from .physics import kernels
+from .physics.host import host_physics
+
+# Arrays that belong to a particle and move with it when particles are reordered by cell.
+_CARRIED = {"pos": VEC_ARRAY, "vel": VEC_ARRAY, "vel_pred": VEC_ARRAY, "mass": REAL_ARRAY,
+            "entropy": REAL_ARRAY, "entropy_pred": REAL_ARRAY, "h": REAL_ARRAY, "ids": INT_ARRAY}
+# Arrays recomputed every step from the carried ones.
+_DERIVED = {"rho": REAL_ARRAY, "grad_h": REAL_ARRAY, "pressure": REAL_ARRAY, "c_sound": REAL_ARRAY,
+            "force_factor": REAL_ARRAY, "balsara": REAL_ARRAY, "status": INT_ARRAY, "accel": VEC_ARRAY,
+            "dentropy_dt": REAL_ARRAY, "dt_local": REAL_ARRAY, "cell_of": INT_ARRAY, "order": INT_ARRAY}
+
+
+@dataclass
+class Parameters:
+    """Physical and numerical parameters (``--set key=value``)."""
+
+    gamma: float = 5.0 / 3.0
+    alpha: float = 1.0  # artificial viscosity
+    viscosity: bool = True
+    balsara: bool = False
+    kernel: str = "cubic"
+    n_neighbours: float | None = None  # weighted neighbour number; None: the kernel's default for the dim
+    courant: float = 0.15  # dt_i = 2 C h_i / v_sig,i (GADGET-2 convention, h = support radius)
+    h_tolerance: float | None = None  # relative tolerance on the constraint; None: 1e-8 (f64), 1e-5 (f32)
+    max_h_iterations: int = 100
+    grid_margin: float = 1.05  # cells are this much larger than the largest h of the last step
+    reduce_block: int = 1024
+
+    def check(self) -> None:
+        if not self.gamma > 1.0:
+            raise UserError(f"gamma must be > 1 (got {self.gamma})")
+        if self.alpha < 0:
+            raise UserError(f"alpha must be >= 0 (got {self.alpha})")
+        if not 0 < self.courant <= 1:
+            raise UserError(f"courant must be in (0, 1] (got {self.courant})")
+        if self.n_neighbours is not None and not self.n_neighbours > 1:
+            raise UserError(f"n_neighbours must be > 1 (got {self.n_neighbours})")
+
+
+@dataclass
+class Particles:
+    """Host-side particle data (float64), the input of a simulation and the content of a snapshot."""
+
+    pos: np.ndarray  # (N, 3)
+    vel: np.ndarray  # (N, 3)
+    mass: np.ndarray  # (N,)
+    entropy: np.ndarray  # (N,) A = P / rho^gamma
+    h: np.ndarray  # (N,) initial guess of the smoothing length (support radius)
+    ids: np.ndarray = field(default=None)  # (N,)
+
+    def __post_init__(self):
+        n = len(self.mass)
+        if self.ids is None:
+            self.ids = np.arange(n)
+        for name in ("pos", "vel"):
+            if getattr(self, name).shape != (n, 3):
+                raise ValueError(f"{name} must have shape ({n}, 3)")
+        for name in ("mass", "entropy", "h", "ids"):
+            if getattr(self, name).shape != (n,):
+                raise ValueError(f"{name} must have shape ({n},)")
+
+    def __len__(self) -> int:
+        return len(self.mass)
+
+
+@dataclass
+class Diagnostics:
+    step: int
+    time: float
+    dt: float
+    e_kin: float
+    e_int: float
+    momentum: tuple[float, float, float]
+    mass: float
+    h_max: float
+    dt_next: float
+
+    @property
+    def e_tot(self) -> float:
+        return self.e_kin + self.e_int
+
+    def row(self) -> dict:
+        return {"step": self.step, "time": self.time, "dt": self.dt, "E_kin": self.e_kin, "E_int": self.e_int,
+                "E_tot": self.e_tot, "px": self.momentum[0], "py": self.momentum[1], "pz": self.momentum[2],
+                "mass": self.mass, "h_max": self.h_max}
+
+
+class Simulation:
+    """A gas of SPH particles evolved by one backend. ``run`` advances to given times exactly."""
+
+    def __init__(self, particles: Particles, domain: Domain, parameters: Parameters | None = None,
+                 backend: str | Backend | None = None, device: str | None = None, precision: str = "f64"):
+        self.parameters = parameters = replace(parameters) if parameters else Parameters()
+        parameters.check()
+        self.domain = domain
+        self.backend = backend if isinstance(backend, Backend) else backends_pkg.make_backend(backend, device, precision)
+        self.n = len(particles)
+        if self.n == 0:
+            raise UserError("no particles")
+        dim = domain.dim
+        self.config = KernelConfig(dim=dim, periodic=tuple(bool(p) for p in domain.periodic),
+                                   kernel=parameters.kernel, viscosity=parameters.viscosity,
+                                   balsara=parameters.balsara)
+        self.kernels = self.backend.compile(self.config)
+        n_ngb = parameters.n_neighbours or kernels.DEFAULT_NEIGHBOURS[dim]
+        tolerance = parameters.h_tolerance or (1e-8 if self.backend.precision == "f64" else 1e-5)
+        self.params = np.zeros(loops.N_PARAMS)
+        self.params[loops.P_GAMMA] = parameters.gamma
+        self.params[loops.P_ALPHA] = parameters.alpha
+        self.params[loops.P_M_SPH] = n_ngb * float(np.mean(particles.mass))
+        self.params[loops.P_H_TOLERANCE] = tolerance
+        self.params[loops.P_COURANT] = parameters.courant
+        self.params[loops.P_BOX_X:loops.P_BOX_X + 3] = [s if s > 0 else 1.0 for s in domain.size]
+        self.iparams = np.zeros(loops.N_IPARAMS, dtype=np.int64)
+        self.iparams[loops.I_N] = self.n
+        self.iparams[loops.I_MAX_H_ITERATIONS] = parameters.max_h_iterations
+        self.iparams[loops.I_REDUCE_BLOCK] = parameters.reduce_block
+        self.n_blocks = (self.n + parameters.reduce_block - 1) // parameters.reduce_block
+
+        be = self.backend
+        pos = np.array(particles.pos, dtype=np.float64)
+        self._check_inside(pos)
+        host = {"pos": pos, "vel": particles.vel, "vel_pred": particles.vel, "mass": particles.mass,
+                "entropy": particles.entropy, "entropy_pred": particles.entropy, "h": particles.h,
+                "ids": particles.ids}
+        self.arrays = {name: be.from_numpy(kind, host[name]) for name, kind in _CARRIED.items()}
+        self.spare = {name: be.array(kind, self.n) for name, kind in _CARRIED.items()}
+        self.arrays.update({name: be.array(kind, self.n) for name, kind in _DERIVED.items()})
+        self.arrays["balsara"] = be.from_numpy(REAL_ARRAY, np.ones(self.n))
+        self.arrays["partials"] = be.array(REAL_ARRAY, self.n_blocks * loops.N_REDUCED)
+        self.dev_params = be.from_numpy(REAL_ARRAY, self.params)
+        self.dev_iparams = be.from_numpy(INT_ARRAY, self.iparams)
+        self._cell_capacity = 0
+        self.grid: GridPlan | None = None
+        self.grid_rebuilds = 0
+
+        self.time = 0.0
+        self.step_count = 0
+        self.h_max = float(np.max(particles.h))
+        self.bbox = (pos.min(axis=0), pos.max(axis=0))
+        self._compute_forces()
+        self.last = self._reduce(step=0, dt=0.0)
+        self.initial = self.last
+
+    # ------------------------------------------------------------------ helpers
+    def _check_inside(self, pos: np.ndarray) -> None:
+        d = self.domain
+        for axis in range(3):
+            if axis >= d.dim and np.any(pos[:, axis] != 0):
+                raise UserError(f"a {d.dim}D run needs coordinate {axis} = 0")
+            if axis < d.dim and d.periodic[axis]:
+                lo, hi = d.lower[axis], d.lower[axis] + d.size[axis]
+                if np.any(pos[:, axis] < lo) or np.any(pos[:, axis] >= hi):
+                    raise UserError(f"particles outside the periodic box on axis {axis}")
+
+    def _upload_params(self) -> None:
+        self.backend.copy_into(self.dev_params, self.params)
+        self.backend.copy_into(self.dev_iparams, self.iparams)
+
+    def _ensure_cells(self, ncells: int) -> None:
+        if ncells <= self._cell_capacity:
+            return
+        capacity = int(ncells * 1.25) + 16
+        be = self.backend
+        for name in ("cell_count", "cell_start", "cell_end", "cell_fill"):
+            self.arrays[name] = be.array(INT_ARRAY, capacity)
+        self.arrays["block_sum"] = be.array(INT_ARRAY, capacity // loops.SCAN_BLOCK + 2)
+        self._cell_capacity = capacity
+
+    # ------------------------------------------------------------------ grid
+    def _build_grid(self, h_needed: float) -> None:
+        """Plan the cells, count-sort the particles by cell and reorder every carried array."""
+        plan = plan_grid(self.domain, h_needed, self.bbox[0], self.bbox[1], max_cells=max(4 * self.n, 4096))
+        if plan.reach < h_needed * (1 - 1e-12):
+            raise UserError(f"smoothing length {h_needed:.4g} exceeds half the periodic box: "
+                            "the box is too small for the resolution (use more particles across it)")
+        self.grid = plan
+        self._ensure_cells(plan.ncells)
+        p, ip = self.params, self.iparams
+        p[loops.P_H_REACH] = plan.reach
+        p[loops.P_LO_X:loops.P_LO_X + 3] = plan.lower
+        p[loops.P_INV_CELL_X:loops.P_INV_CELL_X + 3] = plan.inv_cell
+        ip[loops.I_NCELL_X:loops.I_NCELL_X + 3] = plan.ncell
+        ip[loops.I_STENCIL_LO_X:loops.I_STENCIL_LO_X + 3] = plan.stencil_lo
+        ip[loops.I_STENCIL_HI_X:loops.I_STENCIL_HI_X + 3] = plan.stencil_hi
+        ip[loops.I_NCELLS] = plan.ncells
+        n_scan = (plan.ncells + loops.SCAN_BLOCK - 1) // loops.SCAN_BLOCK
+        ip[loops.I_NSCAN_BLOCKS] = n_scan
+        self._upload_params()
+        k, a, n, nc = self.kernels, self.arrays, self.n, plan.ncells
+        k["zero_cells"](nc, a["cell_count"])
+        k["cell_index"](n, a["pos"], a["cell_of"], a["cell_count"], self.dev_params, self.dev_iparams)
+        k["scan_blocks"](n_scan, a["cell_count"], a["cell_start"], a["block_sum"], self.dev_iparams)
+        k["scan_block_sums"](1, a["block_sum"], self.dev_iparams)
+        k["scan_finish"](nc, a["cell_count"], a["cell_start"], a["cell_end"], a["cell_fill"], a["block_sum"])
+        k["scatter"](n, a["cell_of"], a["cell_start"], a["cell_fill"], a["order"])
+        k["sort_cells"](nc, a["cell_start"], a["cell_end"], a["order"])
+        for name, kind in _CARRIED.items():
+            k["gather_" + kind](n, a["order"], a[name], self.spare[name])
+            a[name], self.spare[name] = self.spare[name], a[name]
+
+    # ------------------------------------------------------------------ passes
+    def _density_pass(self) -> None:
+        k, a = self.kernels, self.arrays
+        h_needed = self.h_max * self.parameters.grid_margin
+        for _attempt in range(64):
+            self._build_grid(h_needed)
+            k["density_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["entropy_pred"], a["h"], a["rho"],
+                              a["grad_h"], a["pressure"], a["c_sound"], a["force_factor"], a["balsara"],
+                              a["status"], a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
+            red = self._partials()
+            if red[:, loops.R_NOT_CONVERGED].sum() > 0:
+                raise RuntimeError(f"h iteration did not converge for {int(red[:, loops.R_NOT_CONVERGED].sum())}"
+                                   " particles (raise max_h_iterations or loosen h_tolerance)")
+            if red[:, loops.R_GRID_TOO_SMALL].sum() == 0:
+                self.h_max = float(red[:, loops.R_H_MAX].max())
+                return
+            self.grid_rebuilds += 1
+            h_needed = self.grid.reach * 1.5
+        raise RuntimeError("smoothing lengths keep outgrowing the grid")
+
+    def _force_pass(self) -> None:
+        k, a = self.kernels, self.arrays
+        k["force_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["h"], a["rho"], a["c_sound"],
+                        a["force_factor"], a["balsara"], a["accel"], a["dentropy_dt"], a["dt_local"],
+                        a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
+
+    def _compute_forces(self) -> None:
+        self._density_pass()
+        self._force_pass()
+
+    def _partials(self) -> np.ndarray:
+        k, a = self.kernels, self.arrays
+        k["reduce"](self.n_blocks, a["pos"], a["vel"], a["mass"], a["entropy"], a["rho"], a["h"], a["dt_local"],
+                    a["status"], a["partials"], self.dev_params, self.dev_iparams)
+        flat = self.backend.to_numpy(a["partials"]).astype(np.float64)
+        return flat[: self.n_blocks * loops.N_REDUCED].reshape(self.n_blocks, loops.N_REDUCED)
+
+    def _reduce(self, step: int, dt: float) -> Diagnostics:
+        red = self._partials()
+        sums = red.sum(axis=0)
+        self.h_max = float(red[:, loops.R_H_MAX].max())
+        self.bbox = (red[:, loops.R_X_MIN:loops.R_X_MIN + 3].min(axis=0),
+                     red[:, loops.R_X_MAX:loops.R_X_MAX + 3].max(axis=0))
+        return Diagnostics(step=step, time=self.time, dt=dt, e_kin=float(sums[loops.R_E_KIN]),
+                           e_int=float(sums[loops.R_E_INT]),
+                           momentum=tuple(float(x) for x in sums[loops.R_PX:loops.R_PZ + 1]),
+                           mass=float(sums[loops.R_MASS]), h_max=self.h_max,
+                           dt_next=float(red[:, loops.R_DT_MIN].min()))
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, dt: float) -> Diagnostics:
+        """Advance by dt (the caller keeps dt within the Courant limit, see ``run``)."""
+        k, a = self.kernels, self.arrays
+        self.params[loops.P_DT] = dt
+        self.params[loops.P_HALF_DT] = 0.5 * dt
+        self._upload_params()
+        k["kick_drift"](self.n, a["pos"], a["vel"], a["vel_pred"], a["accel"], a["entropy"], a["entropy_pred"],
+                        a["dentropy_dt"], self.dev_params)
+        if not all(self.domain.periodic[:self.domain.dim]):
+            self._partials_bbox()
+        self._compute_forces()
+        k["kick"](self.n, a["vel"], a["vel_pred"], a["accel"], a["entropy"], a["entropy_pred"], a["dentropy_dt"],
+                  self.dev_params)
+        self.time += dt
+        self.step_count += 1
+        self.last = self._reduce(self.step_count, dt)
+        return self.last
+
+    def _partials_bbox(self) -> None:
+        red = self._partials()
+        self.bbox = (red[:, loops.R_X_MIN:loops.R_X_MIN + 3].min(axis=0),
+                     red[:, loops.R_X_MAX:loops.R_X_MAX + 3].max(axis=0))
+
+    def run(self, t_end: float, output_times=(), on_output: Callable | None = None,
+            on_step: Callable | None = None, max_steps: int | None = None) -> Diagnostics:
+        """Advance to t_end, landing exactly on each output time (and calling ``on_output`` there).
+
+        The interval to the next stop is split into equal steps no longer than the Courant step, so the run
+        lands on the stop without a tiny last step."""
+        stops = sorted({float(t) for t in output_times if self.time < t < t_end} | {float(t_end)})
+        for stop in stops:
+            while self.time < stop:
+                if max_steps is not None and self.step_count >= max_steps:
+                    return self.last
+                dt_cfl = self.last.dt_next
+                if not (dt_cfl > 0 and math.isfinite(dt_cfl)):
+                    raise RuntimeError(f"invalid time step {dt_cfl} at t = {self.time}")
+                remaining = stop - self.time
+                n_steps = max(1, math.ceil(remaining / dt_cfl * (1 - 1e-12)))
+                dt = remaining / n_steps
+                diag = self.step(dt)
+                if n_steps == 1:
+                    self.time = stop  # exactly, despite round-off in the sum of steps
+                    diag.time = stop
+                if on_step:
+                    on_step(diag)
+            if on_output:
+                on_output(self)
+        return self.last
+
+    def scale_velocities(self, factor: float) -> None:
+        """Multiply every velocity by ``factor`` (used to damp motion, e.g. when relaxing a glass)."""
+        be, a = self.backend, self.arrays
+        vel = be.to_numpy(a["vel"]) * factor
+        be.copy_into(a["vel"], vel)
+        be.copy_into(a["vel_pred"], vel)
+
+    def neighbour_counts(self) -> dict[str, np.ndarray]:
+        """Per particle (keyed by id order): neighbours within h_i, within max(h_i, h_j) (j != i) and
+        candidates visited, at the current smoothing lengths, on a grid built for them."""
+        be, a = self.backend, self.arrays
+        self._build_grid(float(be.to_numpy(a["h"]).max()))
+        counts = be.array(INT_ARRAY, 3 * self.n)
+        self.kernels["neighbour_count"](self.n, a["pos"], a["h"], counts, a["cell_start"], a["cell_end"],
+                                        self.dev_params, self.dev_iparams)
+        table = be.to_numpy(counts)[: 3 * self.n].reshape(self.n, 3)
+        rank = np.argsort(be.to_numpy(a["ids"]))
+        return {"density": table[rank, 0], "force": table[rank, 1], "candidates": table[rank, 2]}
+
+    # ------------------------------------------------------------------ output
+    def particles(self) -> dict[str, np.ndarray]:
+        """Host copies of the particle data (in the current, cell-sorted order)."""
+        be, a = self.backend, self.arrays
+        out = {name: be.to_numpy(a[name]).astype(np.float64) for name in
+               ("pos", "vel", "mass", "entropy", "h", "rho", "pressure", "grad_h", "c_sound", "accel",
+                "dentropy_dt", "balsara")}
+        out["ids"] = be.to_numpy(a["ids"]).astype(np.int64)
+        gamma = self.parameters.gamma
+        out["internal_energy"] = host_physics(self.domain.dim).internal_energy_from_entropy(out["entropy"], out["rho"], gamma)
+        return out

@@ -1,0 +1,30 @@
+"""Small initial conditions for the tests."""
+
+import numpy as np
+
+from gpusph import Domain, Parameters, Particles, Simulation
+from gpusph.scenes.lattice import cubic_lattice
+
+
+def lattice_box(dim, cells, rho=1.0, pressure=1.0, gamma=5.0 / 3.0, box=1.0):
+    """A periodic box of side ``box`` holding a cubic lattice of ``cells`` per side."""
+    spacing = box / cells
+    pos = cubic_lattice((0.0, 0.0, 0.0), (box, box, box), spacing, dim)
+    n = len(pos)
+    mass = np.full(n, rho * box ** dim / n)
+    entropy = np.full(n, pressure / rho ** gamma)
+    domain = Domain(dim, (0.0, 0.0, 0.0), tuple(box if a < dim else 0.0 for a in range(3)),
+                    tuple(a < dim for a in range(3)))
+    return Particles(pos=pos, vel=np.zeros_like(pos), mass=mass, entropy=entropy, h=np.full(n, 2.0 * spacing)), domain
+
+
+def make_sim(particles, domain, target, precision="f64", **parameters):
+    backend, device = target
+    return Simulation(particles, domain, Parameters(**parameters), backend=backend, device=device,
+                      precision=precision)
+
+
+def by_id(data):
+    """Particle data sorted by particle id (the engine keeps particles sorted by cell)."""
+    order = np.argsort(data["ids"])
+    return {k: v[order] for k, v in data.items()}

@@ -1,0 +1,76 @@
+"""O(N^2) NumPy references built from the same shared formulas (``gpusph.physics.host``)."""
+
+import numpy as np
+
+from gpusph.physics.host import host_physics
+
+
+def pair_separations(pos, domain):
+    """r_ij = x_i - x_j with nearest images on periodic axes, (N, N, 3)."""
+    d = pos[:, None, :] - pos[None, :, :]
+    for axis in range(domain.dim):
+        if domain.periodic[axis]:
+            box = domain.size[axis]
+            d[..., axis] -= box * np.round(d[..., axis] / box)
+    return d
+
+
+def kernel_table(r, h, dim):
+    """W(r, h) for arrays (vectorised cubic spline, u = r / h)."""
+    from gpusph.physics.kernels import CUBIC_SPLINE_NORM
+
+    u = r / h
+    w = np.where(u < 0.5, 1 + 6 * u * u * (u - 1), np.where(u < 1, 2 * (1 - u) ** 3, 0.0))
+    return CUBIC_SPLINE_NORM[dim] / h ** dim * w
+
+
+def density(pos, mass, h, domain):
+    r = np.linalg.norm(pair_separations(pos, domain), axis=-1)
+    return (mass[None, :] * kernel_table(r, h[:, None], domain.dim)).sum(axis=1)
+
+
+def neighbour_counts(pos, h, domain):
+    r = np.linalg.norm(pair_separations(pos, domain), axis=-1)
+    n = len(pos)
+    within_own = r < h[:, None]
+    within_max = (r < np.maximum(h[:, None], h[None, :])) & ~np.eye(n, dtype=bool)
+    return within_own.sum(axis=1), within_max.sum(axis=1)
+
+
+def check_kernel_table_against_shared_source(dim):
+    """kernel_table is the vectorised twin of the shared kernel_value (asserted in tests)."""
+    phys = host_physics(dim)
+    r = np.linspace(0, 1.2, 97)
+    return np.max(np.abs(np.vectorize(phys.kernel_value)(r, 1.0) - kernel_table(r, 1.0, dim)))
+
+
+def kernel_gradient_table(r, h, dim):
+    """dW/dr (r, h) for arrays."""
+    from gpusph.physics.kernels import CUBIC_SPLINE_NORM
+
+    u = r / h
+    dw = np.where(u < 0.5, u * (18 * u - 12), np.where(u < 1, -6 * (1 - u) ** 2, 0.0))
+    return CUBIC_SPLINE_NORM[dim] / h ** (dim + 1) * dw
+
+
+def forces(data, domain, gamma, alpha, viscosity=True, balsara=False):
+    """Springel & Hernquist (2002) accelerations and dA/dt with the seed's viscosity, O(N^2)."""
+    d = pair_separations(data["pos"], domain)
+    r = np.linalg.norm(d, axis=-1)
+    np.fill_diagonal(r, np.inf)
+    h, rho, m = data["h"], data["rho"], data["mass"]
+    dw_i = kernel_gradient_table(r, h[:, None], domain.dim)
+    dw_j = kernel_gradient_table(r, h[None, :], domain.dim)
+    factor = data["grad_h"] * data["pressure"] / rho ** 2
+    pair = factor[:, None] * dw_i + factor[None, :] * dw_j
+    c = data["c_sound"]
+    w = np.sum((data["vel"][:, None, :] - data["vel"][None, :, :]) * d, axis=-1) / r
+    heating = np.zeros(len(m))
+    if viscosity:
+        a_ij = alpha * (0.5 * (data["balsara"][:, None] + data["balsara"][None, :]) if balsara else 1.0)
+        pi = np.where(w < 0, -0.5 * a_ij * (c[:, None] + c[None, :] - 3 * w) * w / (0.5 * (rho[:, None] + rho[None, :])), 0.0)
+        dw_mean = 0.5 * (dw_i + dw_j)
+        pair = pair + pi * dw_mean
+        heating = 0.5 * (gamma - 1) / rho ** (gamma - 1) * np.sum(m[None, :] * pi * w * dw_mean, axis=1)
+    accel = -np.sum((m[None, :] * pair / r)[..., None] * d, axis=1)
+    return accel, heating

@@ -1,0 +1,69 @@
+"""Warp and Taichi compile the same source and must give the same answers; runs are deterministic."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from gpusph.errors import UserError
+from gpusph.run import run_scene
+
+from conftest import cuda_available
+
+
+def sod_state(backend, precision, dim, n, device="cpu"):
+    summary = run_scene("sod", dim=dim, n=n, backend=backend, device=device, precision=precision, progress=False)
+    data = summary["simulation"].particles()
+    order = np.argsort(data["ids"])
+    return {k: v[order] for k, v in data.items()}, summary
+
+
+# float64: 1e-10 relative (measured 3e-13); float32: 5e-4 of each field's largest value (measured 1.9e-4 in
+# velocity in 1D, where float32 round-off grows through ~280 steps of shock capturing)
+@pytest.mark.parametrize("precision,tolerance", [("f64", 1e-10), ("f32", 5e-4)])
+@pytest.mark.parametrize("dim,n", [(1, 320), (3, 32)])
+def test_warp_and_taichi_agree_on_sod(precision, tolerance, dim, n):
+    warp, warp_summary = sod_state("warp", precision, dim, n)
+    taichi, taichi_summary = sod_state("taichi", precision, dim, n)
+    assert warp_summary["steps"] == taichi_summary["steps"]
+    np.testing.assert_array_equal(warp["ids"], taichi["ids"])
+    for key in ("pos", "vel", "rho", "pressure", "h", "entropy"):
+        scale = np.abs(warp[key]).max()
+        assert np.abs(warp[key] - taichi[key]).max() <= tolerance * scale, key
+
+
+@pytest.mark.parametrize("backend", ["warp", "taichi"])
+def test_runs_are_deterministic(backend):
+    first, _ = sod_state(backend, "f64", 1, 160)
+    second, _ = sod_state(backend, "f64", 1, 160)
+    for key in ("pos", "vel", "rho", "entropy"):
+        np.testing.assert_array_equal(first[key], second[key])
+
+
+@pytest.mark.skipif(not cuda_available(), reason="no CUDA device")
+@pytest.mark.parametrize("backend", ["warp", "taichi"])
+def test_cuda_agrees_with_cpu(backend):
+    cpu, _ = sod_state(backend, "f64", 1, 320)
+    gpu, _ = sod_state(backend, "f64", 1, 320, device="cuda")
+    for key in ("pos", "vel", "rho"):
+        assert np.abs(cpu[key] - gpu[key]).max() <= 1e-10 * np.abs(cpu[key]).max()
+
+
+@pytest.mark.skipif(cuda_available(), reason="a CUDA device is present")
+@pytest.mark.parametrize("backend", ["warp", "taichi"])
+def test_cuda_request_without_gpu_is_a_clear_error(backend):
+    with pytest.raises(UserError, match="no CUDA device"):
+        run_scene("sod", dim=1, n=64, backend=backend, device="cuda", progress=False)
+    # the CPU backend of the same framework still works afterwards
+    summary = run_scene("sod", dim=1, n=64, backend=backend, device="cpu", progress=False, t_end=0.01)
+    assert summary["steps"] > 0
+
+
+def test_cuda_request_without_gpu_exits_2_on_the_command_line(tmp_path):
+    if cuda_available():
+        pytest.skip("a CUDA device is present")
+    result = subprocess.run([sys.executable, "-m", "gpusph", "run", "sod", "--n", "64", "--device", "cuda",
+                             "--backend", "warp", "--out", str(tmp_path / "out")], capture_output=True, text=True)
+    assert result.returncode == 2
+    assert "no CUDA device" in result.stderr and "Traceback" not in result.stderr
