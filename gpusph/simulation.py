@@ -13,7 +13,9 @@ One step (kick-drift-kick leapfrog with a global Courant time step, as GADGET-2 
 
 from __future__ import annotations
 
+import contextlib
 import math
+import time as wallclock
 from dataclasses import dataclass, field, replace
 from typing import Callable
 
@@ -161,6 +163,8 @@ class Simulation:
         self.grid: GridPlan | None = None
         self.grid_rebuilds = 0
 
+        self.profile = False  # when on, every phase is synchronised and timed into self.phase_times
+        self.phase_times: dict[str, float] = {}
         self.time = 0.0
         self.step_count = 0
         self.h_max = float(np.max(particles.h))
@@ -170,6 +174,17 @@ class Simulation:
         self.initial = self.last
 
     # ------------------------------------------------------------------ helpers
+    @contextlib.contextmanager
+    def _phase(self, name: str):
+        if not self.profile:
+            yield
+            return
+        self.backend.synchronize()
+        start = wallclock.perf_counter()
+        yield
+        self.backend.synchronize()
+        self.phase_times[name] = self.phase_times.get(name, 0.0) + wallclock.perf_counter() - start
+
     def _check_inside(self, pos: np.ndarray) -> None:
         d = self.domain
         for axis in range(3):
@@ -231,11 +246,14 @@ class Simulation:
         k, a = self.kernels, self.arrays
         h_needed = self.h_max * self.parameters.grid_margin
         for _attempt in range(64):
-            self._build_grid(h_needed)
-            k["density_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["entropy_pred"], a["h"], a["rho"],
-                              a["grad_h"], a["pressure"], a["c_sound"], a["force_factor"], a["balsara"],
-                              a["status"], a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
-            red = self._partials()
+            with self._phase("grid"):
+                self._build_grid(h_needed)
+            with self._phase("density"):
+                k["density_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["entropy_pred"], a["h"], a["rho"],
+                                  a["grad_h"], a["pressure"], a["c_sound"], a["force_factor"], a["balsara"],
+                                  a["status"], a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
+            with self._phase("host sync"):
+                red = self._partials()
             if red[:, loops.R_NOT_CONVERGED].sum() > 0:
                 raise RuntimeError(f"h iteration did not converge for {int(red[:, loops.R_NOT_CONVERGED].sum())}"
                                    " particles (raise max_h_iterations or loosen h_tolerance)")
@@ -248,9 +266,10 @@ class Simulation:
 
     def _force_pass(self) -> None:
         k, a = self.kernels, self.arrays
-        k["force_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["h"], a["rho"], a["c_sound"],
-                        a["force_factor"], a["balsara"], a["accel"], a["dentropy_dt"], a["dt_local"],
-                        a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
+        with self._phase("force"):
+            k["force_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["h"], a["rho"], a["c_sound"],
+                            a["force_factor"], a["balsara"], a["accel"], a["dentropy_dt"], a["dt_local"],
+                            a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
 
     def _compute_forces(self) -> None:
         self._density_pass()
@@ -281,17 +300,21 @@ class Simulation:
         k, a = self.kernels, self.arrays
         self.params[loops.P_DT] = dt
         self.params[loops.P_HALF_DT] = 0.5 * dt
-        self._upload_params()
-        k["kick_drift"](self.n, a["pos"], a["vel"], a["vel_pred"], a["accel"], a["entropy"], a["entropy_pred"],
-                        a["dentropy_dt"], self.dev_params)
+        with self._phase("integrate"):
+            self._upload_params()
+            k["kick_drift"](self.n, a["pos"], a["vel"], a["vel_pred"], a["accel"], a["entropy"],
+                            a["entropy_pred"], a["dentropy_dt"], self.dev_params)
         if not all(self.domain.periodic[:self.domain.dim]):
-            self._partials_bbox()
+            with self._phase("host sync"):
+                self._partials_bbox()
         self._compute_forces()
-        k["kick"](self.n, a["vel"], a["vel_pred"], a["accel"], a["entropy"], a["entropy_pred"], a["dentropy_dt"],
-                  self.dev_params)
+        with self._phase("integrate"):
+            k["kick"](self.n, a["vel"], a["vel_pred"], a["accel"], a["entropy"], a["entropy_pred"],
+                      a["dentropy_dt"], self.dev_params)
         self.time += dt
         self.step_count += 1
-        self.last = self._reduce(self.step_count, dt)
+        with self._phase("host sync"):
+            self.last = self._reduce(self.step_count, dt)
         return self.last
 
     def _partials_bbox(self) -> None:

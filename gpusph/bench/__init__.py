@@ -1,0 +1,1 @@
+"""Benchmarks: throughput (particle-steps per second) and run time against error."""
