@@ -1,9 +1,9 @@
-"""Planning the hash grid (host side): cell sizes, counts and the stencil of visited cells.
+"""Planning the hash grid (host side): cell sizes and counts.
 
-The cell edge is at least the largest smoothing length, so every neighbour j with r_ij < max(h_i, h_j) lies
-in the 3^d cells around particle i (the seed: the hydro force needs all j with r_ij < max(h_i, h_j)).
-On a periodic axis with fewer than three cells the stencil shrinks so that no cell is visited twice, and
-the reach is then half the period (nearest-image convention). Open axes span the particles' bounding box.
+Cells are a fraction 1/K of the largest smoothing length (K = ``cells_per_h``, default 2). A pass walks, for
+each particle, only the x-rows of cells that its search sphere touches (see ``loops.row_span``), so smaller
+cells waste fewer candidates; any radius up to half a periodic box is served, on open axes any radius.
+Open axes span the particles' bounding box, with the cell count capped (larger cells past the cap).
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
+UNBOUNDED_REACH = 1e30
 
 
 @dataclass(frozen=True)
@@ -31,8 +31,10 @@ class Domain:
                 raise ValueError(f"periodic axis {axis} needs a positive box size")
 
     @property
-    def upper(self) -> tuple[float, float, float]:
-        return tuple(lo + s for lo, s in zip(self.lower, self.size))
+    def reach(self) -> float:
+        """The largest smoothing length the box allows: half the shortest periodic length."""
+        periodic = [self.size[a] for a in range(self.dim) if self.periodic[a]]
+        return 0.5 * min(periodic) if periodic else UNBOUNDED_REACH
 
 
 @dataclass(frozen=True)
@@ -40,43 +42,34 @@ class GridPlan:
     lower: tuple[float, float, float]
     inv_cell: tuple[float, float, float]
     ncell: tuple[int, int, int]
-    stencil_lo: tuple[int, int, int]
-    stencil_hi: tuple[int, int, int]
-    reach: float  # the largest h the grid serves
 
     @property
     def ncells(self) -> int:
         return self.ncell[0] * self.ncell[1] * self.ncell[2]
 
 
-def plan_grid(domain: Domain, h_needed: float, bbox_lo, bbox_hi, max_cells: int) -> GridPlan:
-    """Cells of edge >= h_needed (larger if needed to keep at most ``max_cells`` cells)."""
-    lower, inv_cell, ncell, st_lo, st_hi, reaches = [], [], [], [], [], []
-    open_extent = {}
-    for axis in range(3):
-        if axis < domain.dim and not domain.periodic[axis]:
-            open_extent[axis] = max(float(bbox_hi[axis] - bbox_lo[axis]), 0.0)
-    cell_open = h_needed
-    if open_extent:
-        cells_open = np.prod([math.floor(e / cell_open) + 1 for e in open_extent.values()])
-        periodic_cells = np.prod([max(1, math.floor(domain.size[a] / h_needed)) for a in range(domain.dim)
-                                  if domain.periodic[a]] or [1])
-        budget = max(1, max_cells // int(periodic_cells))
-        if cells_open > budget:
-            cell_open *= (cells_open / budget) ** (1.0 / len(open_extent)) * 1.001
+def plan_grid(domain: Domain, cell_target: float, bbox_lo, bbox_hi, max_cells: int) -> GridPlan:
+    """Cells of edge about ``cell_target`` (at least that on periodic axes; larger to keep <= max_cells)."""
+    open_axes = [a for a in range(domain.dim) if not domain.periodic[a]]
+    periodic_axes = [a for a in range(domain.dim) if domain.periodic[a]]
+    periodic_counts = {a: max(1, math.floor(domain.size[a] / cell_target)) for a in periodic_axes}
+    cell_open = cell_target
+    if open_axes:
+        budget = max(1, max_cells // math.prod(periodic_counts.values()))
+        extents = [max(float(bbox_hi[a] - bbox_lo[a]), 0.0) for a in open_axes]
+        cells = math.prod(math.floor(e / cell_open) + 1 for e in extents)
+        while cells > budget:
+            cell_open *= 1.25
+            cells = math.prod(math.floor(e / cell_open) + 1 for e in extents)
+    lower, inv_cell, ncell = [], [], []
     for axis in range(3):
         if axis >= domain.dim:
-            lower.append(0.0), inv_cell.append(1.0), ncell.append(1), st_lo.append(0), st_hi.append(0)
+            lower.append(0.0), inv_cell.append(1.0), ncell.append(1)
         elif domain.periodic[axis]:
-            length = domain.size[axis]
-            n = max(1, math.floor(length / h_needed))
-            lower.append(domain.lower[axis]), inv_cell.append(n / length), ncell.append(n)
-            if n >= 3:
-                st_lo.append(-1), st_hi.append(1), reaches.append(length / n)
-            else:
-                st_lo.append(0), st_hi.append(n - 1), reaches.append(0.5 * length)
+            n = periodic_counts[axis]
+            lower.append(domain.lower[axis]), inv_cell.append(n / domain.size[axis]), ncell.append(n)
         else:
-            n = math.floor(open_extent[axis] / cell_open) + 1
-            lower.append(float(bbox_lo[axis])), inv_cell.append(1.0 / cell_open), ncell.append(n)
-            st_lo.append(-1), st_hi.append(1), reaches.append(cell_open)
-    return GridPlan(tuple(lower), tuple(inv_cell), tuple(ncell), tuple(st_lo), tuple(st_hi), min(reaches))
+            extent = max(float(bbox_hi[axis] - bbox_lo[axis]), 0.0)
+            lower.append(float(bbox_lo[axis])), inv_cell.append(1.0 / cell_open)
+            ncell.append(math.floor(extent / cell_open) + 1)
+    return GridPlan(tuple(lower), tuple(inv_cell), tuple(ncell))

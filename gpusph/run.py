@@ -154,7 +154,7 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
         **record, "steps": sim.step_count, "time": sim.time, "startup_s": startup, "loop_s": loop_time,
         "particle_steps_per_s": sim.n * sim.step_count / loop_time if loop_time > 0 else None,
         "energy_error": (final.e_tot - initial.e_tot) / scale,
-        "momentum": list(final.momentum), "grid_rebuilds": sim.grid_rebuilds, "snapshots": snapshots,
+        "momentum": list(final.momentum), "snapshots": snapshots,
     }
     if setup.compare is not None:
         summary["metrics"] = setup.compare(sim.particles(), sim.time)

@@ -36,7 +36,7 @@ _CARRIED = {"pos": VEC_ARRAY, "vel": VEC_ARRAY, "vel_pred": VEC_ARRAY, "mass": R
 # Arrays recomputed every step from the carried ones.
 _DERIVED = {"rho": REAL_ARRAY, "grad_h": REAL_ARRAY, "pressure": REAL_ARRAY, "c_sound": REAL_ARRAY,
             "force_factor": REAL_ARRAY, "balsara": REAL_ARRAY, "status": INT_ARRAY, "accel": VEC_ARRAY,
-            "dentropy_dt": REAL_ARRAY, "dt_local": REAL_ARRAY, "cell_of": INT_ARRAY, "order": INT_ARRAY}
+            "dentropy_dt": REAL_ARRAY, "dt_local": REAL_ARRAY, "div_v": REAL_ARRAY, "cell_of": INT_ARRAY, "order": INT_ARRAY}
 
 
 @dataclass
@@ -50,9 +50,9 @@ class Parameters:
     kernel: str = "cubic"
     n_neighbours: float | None = None  # weighted neighbour number; None: the kernel's default for the dim
     courant: float = 0.15  # dt_i = 2 C h_i / v_sig,i (GADGET-2 convention, h = support radius)
-    h_tolerance: float | None = None  # relative tolerance on the constraint; None: 1e-8 (f64), 1e-5 (f32)
+    h_tolerance: float = 1e-5  # relative tolerance on the constraint (tighter costs loops, not accuracy)
     max_h_iterations: int = 100
-    grid_margin: float = 1.05  # cells are this much larger than the largest h of the last step
+    cells_per_h: int = 2  # cell edge = largest h / cells_per_h (measured fastest, see the README)
     reduce_block: int = 1024
 
     def check(self) -> None:
@@ -62,6 +62,10 @@ class Parameters:
             raise UserError(f"alpha must be >= 0 (got {self.alpha})")
         if not 0 < self.courant <= 1:
             raise UserError(f"courant must be in (0, 1] (got {self.courant})")
+        if not 0 < self.h_tolerance < 0.1:
+            raise UserError(f"h_tolerance must be in (0, 0.1) (got {self.h_tolerance})")
+        if not (isinstance(self.cells_per_h, int) and 1 <= self.cells_per_h <= 8):
+            raise UserError(f"cells_per_h must be an integer in [1, 8] (got {self.cells_per_h})")
         if self.n_neighbours is not None and not self.n_neighbours > 1:
             raise UserError(f"n_neighbours must be > 1 (got {self.n_neighbours})")
 
@@ -132,7 +136,7 @@ class Simulation:
                                    balsara=parameters.balsara)
         self.kernels = self.backend.compile(self.config)
         n_ngb = parameters.n_neighbours or kernels.DEFAULT_NEIGHBOURS[dim]
-        tolerance = parameters.h_tolerance or (1e-8 if self.backend.precision == "f64" else 1e-5)
+        tolerance = parameters.h_tolerance
         self.params = np.zeros(loops.N_PARAMS)
         self.params[loops.P_GAMMA] = parameters.gamma
         self.params[loops.P_ALPHA] = parameters.alpha
@@ -161,7 +165,7 @@ class Simulation:
         self.dev_iparams = be.from_numpy(INT_ARRAY, self.iparams)
         self._cell_capacity = 0
         self.grid: GridPlan | None = None
-        self.grid_rebuilds = 0
+        self.h_loops = 0.0  # neighbour loops of the h iteration, summed over particles and steps
 
         self.profile = False  # when on, every phase is synchronised and timed into self.phase_times
         self.phase_times: dict[str, float] = {}
@@ -212,19 +216,15 @@ class Simulation:
     # ------------------------------------------------------------------ grid
     def _build_grid(self, h_needed: float) -> None:
         """Plan the cells, count-sort the particles by cell and reorder every carried array."""
-        plan = plan_grid(self.domain, h_needed, self.bbox[0], self.bbox[1], max_cells=max(4 * self.n, 4096))
-        if plan.reach < h_needed * (1 - 1e-12):
-            raise UserError(f"smoothing length {h_needed:.4g} exceeds half the periodic box: "
-                            "the box is too small for the resolution (use more particles across it)")
+        plan = plan_grid(self.domain, h_needed / self.parameters.cells_per_h, self.bbox[0], self.bbox[1],
+                         max_cells=max(4 * self.n, 4096))
         self.grid = plan
         self._ensure_cells(plan.ncells)
         p, ip = self.params, self.iparams
-        p[loops.P_H_REACH] = plan.reach
+        p[loops.P_H_REACH] = self.domain.reach
         p[loops.P_LO_X:loops.P_LO_X + 3] = plan.lower
         p[loops.P_INV_CELL_X:loops.P_INV_CELL_X + 3] = plan.inv_cell
         ip[loops.I_NCELL_X:loops.I_NCELL_X + 3] = plan.ncell
-        ip[loops.I_STENCIL_LO_X:loops.I_STENCIL_LO_X + 3] = plan.stencil_lo
-        ip[loops.I_STENCIL_HI_X:loops.I_STENCIL_HI_X + 3] = plan.stencil_hi
         ip[loops.I_NCELLS] = plan.ncells
         n_scan = (plan.ncells + loops.SCAN_BLOCK - 1) // loops.SCAN_BLOCK
         ip[loops.I_NSCAN_BLOCKS] = n_scan
@@ -244,32 +244,31 @@ class Simulation:
     # ------------------------------------------------------------------ passes
     def _density_pass(self) -> None:
         k, a = self.kernels, self.arrays
-        h_needed = self.h_max * self.parameters.grid_margin
-        for _attempt in range(64):
-            with self._phase("grid"):
-                self._build_grid(h_needed)
-            with self._phase("density"):
-                k["density_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["entropy_pred"], a["h"], a["rho"],
-                                  a["grad_h"], a["pressure"], a["c_sound"], a["force_factor"], a["balsara"],
-                                  a["status"], a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
-            with self._phase("host sync"):
-                red = self._partials()
+        with self._phase("grid"):
+            self._build_grid(self.h_max)
+        with self._phase("density"):
+            k["density_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["entropy_pred"], a["h"], a["rho"],
+                              a["grad_h"], a["pressure"], a["c_sound"], a["force_factor"], a["balsara"],
+                              a["status"], a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
+        with self._phase("host sync"):
+            red = self._partials()
+            self.h_loops += float(red[:, loops.R_H_LOOPS].sum())
             if red[:, loops.R_NOT_CONVERGED].sum() > 0:
                 raise RuntimeError(f"h iteration did not converge for {int(red[:, loops.R_NOT_CONVERGED].sum())}"
                                    " particles (raise max_h_iterations or loosen h_tolerance)")
-            if red[:, loops.R_GRID_TOO_SMALL].sum() == 0:
-                self.h_max = float(red[:, loops.R_H_MAX].max())
-                return
-            self.grid_rebuilds += 1
-            h_needed = self.grid.reach * 1.5
-        raise RuntimeError("smoothing lengths keep outgrowing the grid")
+            if red[:, loops.R_GRID_TOO_SMALL].sum() > 0:
+                raise UserError("a smoothing length reached half the periodic box: the box is too small for "
+                                "the resolution (use more particles across it, or fewer neighbours)")
+            self.h_max = float(red[:, loops.R_H_MAX].max())
+            self.params[loops.P_H_MAX] = self.h_max
+            self._upload_params()
 
     def _force_pass(self) -> None:
         k, a = self.kernels, self.arrays
         with self._phase("force"):
             k["force_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["h"], a["rho"], a["c_sound"],
                             a["force_factor"], a["balsara"], a["accel"], a["dentropy_dt"], a["dt_local"],
-                            a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
+                            a["div_v"], a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
 
     def _compute_forces(self) -> None:
         self._density_pass()
@@ -303,7 +302,7 @@ class Simulation:
         with self._phase("integrate"):
             self._upload_params()
             k["kick_drift"](self.n, a["pos"], a["vel"], a["vel_pred"], a["accel"], a["entropy"],
-                            a["entropy_pred"], a["dentropy_dt"], self.dev_params)
+                            a["entropy_pred"], a["dentropy_dt"], a["h"], a["div_v"], self.dev_params)
         if not all(self.domain.periodic[:self.domain.dim]):
             with self._phase("host sync"):
                 self._partials_bbox()
@@ -360,7 +359,10 @@ class Simulation:
         """Per particle (keyed by id order): neighbours within h_i, within max(h_i, h_j) (j != i) and
         candidates visited, at the current smoothing lengths, on a grid built for them."""
         be, a = self.backend, self.arrays
-        self._build_grid(float(be.to_numpy(a["h"]).max()))
+        h_max = float(be.to_numpy(a["h"]).max())
+        self._build_grid(h_max)
+        self.params[loops.P_H_MAX] = h_max
+        self._upload_params()
         counts = be.array(INT_ARRAY, 3 * self.n)
         self.kernels["neighbour_count"](self.n, a["pos"], a["h"], counts, a["cell_start"], a["cell_end"],
                                         self.dev_params, self.dev_iparams)

@@ -38,7 +38,7 @@ def test_h_iteration_meets_constraint_and_density_is_the_sph_sum(target, dim, pe
     data = by_id(sim.particles())
     m_sph = DEFAULT_NEIGHBOURS[dim] * particles.mass.mean()
     constraint = UNIT_BALL_VOLUME[dim] * data["h"] ** dim * data["rho"]
-    assert np.max(np.abs(constraint / m_sph - 1)) < 1e-7
+    assert np.max(np.abs(constraint / m_sph - 1)) < sim.parameters.h_tolerance * 1.0001
     assert data["h"].max() / data["h"].min() > 5  # the set really has strongly varying h
     reference = density(data["pos"], data["mass"], data["h"], domain)
     np.testing.assert_allclose(data["rho"], reference, rtol=1e-11)

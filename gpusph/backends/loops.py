@@ -25,29 +25,29 @@ P_H_TOLERANCE = 3  # relative tolerance on the constraint
 P_COURANT = 4
 P_DT = 5
 P_HALF_DT = 6
-P_H_REACH = 7  # the largest h the current grid can serve
+P_H_REACH = 7  # the largest h the box allows (half the shortest periodic length)
 P_LO_X = 8  # grid origin (x, y, z)
 P_INV_CELL_X = 11  # inverse cell edge (x, y, z)
 P_BOX_X = 14  # periodic length (x, y, z)
-N_PARAMS = 17
+P_H_MAX = 17  # the largest h after the density pass: the force pass searches max(h_i, P_H_MAX)
+N_PARAMS = 18
 
 # ---- indices into iparams (ints) ----
 I_N = 0  # number of particles
 I_NCELL_X = 1  # cells per axis (x, y, z)
-I_STENCIL_LO_X = 4  # lowest cell offset visited per axis (x, y, z)
-I_STENCIL_HI_X = 7  # highest cell offset visited per axis (x, y, z)
-I_NCELLS = 10  # cells in all
-I_MAX_H_ITERATIONS = 11
-I_REDUCE_BLOCK = 12  # particles per reduction block
-I_NSCAN_BLOCKS = 13
-N_IPARAMS = 14
+I_NCELLS = 4  # cells in all
+I_MAX_H_ITERATIONS = 5
+I_REDUCE_BLOCK = 6  # particles per reduction block
+I_NSCAN_BLOCKS = 7
+N_IPARAMS = 8
 
 SCAN_BLOCK = 1024  # cells per block of the exclusive scan
 
-# ---- status of a particle's h iteration ----
+# ---- status of a particle's h iteration: state + STATUS_ITERATION * (neighbour loops it took) ----
 STATUS_OK = 0
 STATUS_GRID_TOO_SMALL = 1  # the constraint needs h beyond the grid's reach: rebuild with larger cells
 STATUS_NOT_CONVERGED = 2
+STATUS_ITERATION = 4
 
 # ---- slots of a reduction block's partial results ----
 R_E_KIN = 0
@@ -62,7 +62,8 @@ R_GRID_TOO_SMALL = 8
 R_NOT_CONVERGED = 9
 R_X_MIN = 10  # x, y, z minima, then maxima at R_X_MAX
 R_X_MAX = 13
-N_REDUCED = 16
+R_H_LOOPS = 16  # neighbour loops of the h iteration, summed
+N_REDUCED = 17
 
 
 # ------------------------------------------------------------------------------------------------ geometry
@@ -133,42 +134,115 @@ def cell_of_position(x, params, iparams):
     return (cz * iparams[I_NCELL_X + 1] + cy) * iparams[I_NCELL_X] + cx
 
 
-@shared("iparams")
-def stencil_size(iparams):
-    """Number of cells visited around a particle's cell: 3^d, fewer on short periodic axes."""
-    wx = iparams[I_STENCIL_HI_X] - iparams[I_STENCIL_LO_X] + 1
-    wy = iparams[I_STENCIL_HI_X + 1] - iparams[I_STENCIL_LO_X + 1] + 1
-    wz = iparams[I_STENCIL_HI_X + 2] - iparams[I_STENCIL_LO_X + 2] + 1
-    return wx * wy * wz
+@shared("params", "iparams")
+def cell_span(x, radius, axis, params, iparams):
+    """Cells of one axis that overlap [x - radius, x + radius], as (first, last) unwrapped indices.
 
-
-@shared("iparams")
-def shifted_cell(c, offset, axis, periodic, iparams):
-    """Cell index c + offset on one axis, wrapped on a periodic axis, -1 outside an open one."""
+    Open axes and axes beyond DIM clamp into the grid. On a periodic axis the indices may run below 0 or past
+    n - 1 (wrapped later); if the interval covers the whole period, the whole axis [0, n - 1] is returned once,
+    so that no cell is visited twice (the nearest image then picks the right distance)."""
     n = iparams[I_NCELL_X + axis]
-    shifted = c + offset
-    if periodic == 1:
-        shifted = (shifted + n) % n
-    elif shifted < 0 or shifted >= n:
-        shifted = -1
-    return shifted
+    first = int(0)
+    last = int(0)
+    if axis < DIM:
+        inv_cell = params[P_INV_CELL_X + axis]
+        top = real(2 * n + 2)  # a periodic span reaches at most 1.5 n (radius <= L / 2)
+        below = fmin(fmax((x - radius - params[P_LO_X + axis]) * inv_cell, -top), top)
+        above = fmin(fmax((x + radius - params[P_LO_X + axis]) * inv_cell, -top), top)
+        first = to_int(floor(below))
+        last = to_int(floor(above))
+        periodic = int(PERIODIC_X)
+        if axis == 1:
+            periodic = PERIODIC_Y
+        if axis == 2:
+            periodic = PERIODIC_Z
+        if periodic == 1:
+            if last - first + 1 >= n:
+                first = 0
+                last = n - 1
+        else:
+            if first < 0:
+                first = 0
+            if last > n - 1:
+                last = n - 1
+    return vec2i(first, last)
+
+
+@shared("params")
+def slab_distance(x, cell, axis, full, params):
+    """Distance from coordinate x to the slab of (unwrapped) cell ``cell`` on an axis; 0 if inside or if the
+    axis is visited whole (``full``)."""
+    distance = real(0.0)
+    if full == 0:
+        edge = real(1.0) / params[P_INV_CELL_X + axis]
+        lower = params[P_LO_X + axis] + real(cell) * edge
+        if x < lower:
+            distance = lower - x
+        elif x > lower + edge:
+            distance = x - lower - edge
+    return distance
 
 
 @shared("params", "iparams")
-def stencil_cell(x_i, s, params, iparams):
-    """Linear index of the s-th cell of the stencil around position x_i, or -1 beyond an open boundary."""
-    wx = iparams[I_STENCIL_HI_X] - iparams[I_STENCIL_LO_X] + 1
-    wy = iparams[I_STENCIL_HI_X + 1] - iparams[I_STENCIL_LO_X + 1] + 1
-    cx = shifted_cell(cell_coordinate(x_i[0], 0, params, iparams), iparams[I_STENCIL_LO_X] + s % wx, 0,
-                      PERIODIC_X, iparams)
-    cy = shifted_cell(cell_coordinate(x_i[1], 1, params, iparams), iparams[I_STENCIL_LO_X + 1] + (s // wx) % wy,
-                      1, PERIODIC_Y, iparams)
-    cz = shifted_cell(cell_coordinate(x_i[2], 2, params, iparams), iparams[I_STENCIL_LO_X + 2] + s // (wx * wy),
-                      2, PERIODIC_Z, iparams)
-    cell = int(-1)
-    if cx >= 0 and cy >= 0 and cz >= 0:
-        cell = (cz * iparams[I_NCELL_X + 1] + cy) * iparams[I_NCELL_X] + cx
-    return cell
+def row_count(x_i, radius, params, iparams):
+    """Number of x-rows of cells (fixed y, z) within ``radius`` of x_i: the outer loop of every pass."""
+    span_y = cell_span(x_i[1], radius, 1, params, iparams)
+    span_z = cell_span(x_i[2], radius, 2, params, iparams)
+    return (span_y[1] - span_y[0] + 1) * (span_z[1] - span_z[0] + 1)
+
+
+@shared("cell_start", "cell_end", "params", "iparams")
+def row_span(x_i, radius, row, part, cell_start, cell_end, params, iparams):
+    """Particles [begin, end) of one piece of x-row ``row`` that may lie within ``radius`` of x_i.
+
+    Particles are sorted by cell, cells by (z, y, x), so the cells of an x-row that overlap the sphere are one
+    contiguous range of particles: a pass reads a few long runs instead of 3^d short ones. A row whose (y, z)
+    slab is farther than ``radius`` is skipped; the x-extent shrinks to the sphere's chord in that row. On a
+    periodic x axis a row wrapping around the box comes in two pieces (``part`` 0 and 1)."""
+    begin = int(0)
+    end = int(0)
+    span_y = cell_span(x_i[1], radius, 1, params, iparams)
+    span_z = cell_span(x_i[2], radius, 2, params, iparams)
+    width_y = span_y[1] - span_y[0] + 1
+    cell_y = span_y[0] + row % width_y
+    cell_z = span_z[0] + row // width_y
+    ny = iparams[I_NCELL_X + 1]
+    nz = iparams[I_NCELL_X + 2]
+    full_y = int(0)
+    if width_y >= ny:
+        full_y = 1
+    full_z = int(0)
+    if span_z[1] - span_z[0] + 1 >= nz:
+        full_z = 1
+    dy = slab_distance(x_i[1], cell_y, 1, full_y, params)
+    dz = slab_distance(x_i[2], cell_z, 2, full_z, params)
+    chord2 = radius * radius - dy * dy - dz * dz
+    if chord2 >= real(0.0):
+        span_x = cell_span(x_i[0], sqrt(chord2), 0, params, iparams)
+        nx = iparams[I_NCELL_X]
+        first = span_x[0]
+        last = span_x[1]
+        if part == 0:
+            if first < 0:
+                first = first + nx
+                last = nx - 1
+            elif last > nx - 1:
+                last = nx - 1
+        else:
+            if first < 0:
+                first = 0
+            elif last > nx - 1:
+                first = 0
+                last = last - nx
+            else:
+                last = -1  # no second piece
+        if last >= first:
+            wrapped_y = (cell_y + ny) % ny
+            wrapped_z = (cell_z + nz) % nz
+            row_base = (wrapped_z * ny + wrapped_y) * nx
+            begin = cell_start[row_base + first]
+            end = cell_end[row_base + last]
+    return vec2i(begin, end)
 
 
 @shared("cells")
@@ -253,23 +327,26 @@ def gather_item(k, order, source, target):
 # ------------------------------------------------------------------------------------------------ density
 @shared("pos", "mass", "cell_start", "cell_end", "params", "iparams")
 def density_sums(i, h_i, pos, mass, cell_start, cell_end, params, iparams):
-    """rho_i(h_i) = sum_j m_j W(r_ij, h_i) (seed) and d rho_i / d h_i, gathered over the grid."""
-    rho = real(0.0)
-    drho_dh = real(0.0)
+    """rho_i(h_i) = sum_j m_j W(r_ij, h_i) (seed) and d rho_i / d h_i, gathered over the grid.
+    The kernel's normalisation sigma_d / h_i^d is common to every term and applied once, after the sum."""
+    shape_sum = real(0.0)
+    h_shape_sum = real(0.0)
     x_i = pos[i]
     h2 = h_i * h_i
-    for s in range(stencil_size(iparams)):
-        cell = stencil_cell(x_i, s, params, iparams)
-        if cell >= 0:
-            for j in range(cell_start[cell], cell_end[cell]):
+    h_inv = real(1.0) / h_i
+    for row in range(row_count(x_i, h_i, params, iparams)):
+        for part in range(2):
+            span = row_span(x_i, h_i, row, part, cell_start, cell_end, params, iparams)
+            for j in range(span[0], span[1]):
                 d = separation(x_i, pos[j], params)
                 r2 = dot(d, d)
                 if r2 < h2:
-                    r = sqrt(r2)
+                    u = sqrt(r2) * h_inv
                     m_j = mass[j]
-                    rho += m_j * kernel_value(r, h_i)
-                    drho_dh += m_j * kernel_h_derivative(r, h_i)
-    return vec3(rho, drho_dh, real(0.0))
+                    shape_sum += m_j * kernel_w(u)
+                    h_shape_sum += m_j * h_derivative_shape(u)
+    norm = kernel_norm(h_inv)
+    return vec3(norm * shape_sum, -norm * h_inv * h_shape_sum, real(0.0))
 
 
 @shared("pos", "vel_pred", "mass", "cell_start", "cell_end", "params", "iparams")
@@ -280,10 +357,10 @@ def velocity_gradient_sums(i, h_i, pos, vel_pred, mass, cell_start, cell_end, pa
     x_i = pos[i]
     v_i = vel_pred[i]
     h2 = h_i * h_i
-    for s in range(stencil_size(iparams)):
-        cell = stencil_cell(x_i, s, params, iparams)
-        if cell >= 0:
-            for j in range(cell_start[cell], cell_end[cell]):
+    for row in range(row_count(x_i, h_i, params, iparams)):
+        for part in range(2):
+            span = row_span(x_i, h_i, row, part, cell_start, cell_end, params, iparams)
+            for j in range(span[0], span[1]):
                 d = separation(x_i, pos[j], params)
                 r2 = dot(d, d)
                 if r2 < h2 and r2 > real(0.0):
@@ -311,8 +388,10 @@ def density_pass_item(i, pos, vel_pred, mass, entropy_pred, h, rho, grad_h, pres
     rho_i = real(0.0)
     drho_dh = real(0.0)
     state = int(STATUS_NOT_CONVERGED)
+    loops_done = int(0)
     for iteration in range(iparams[I_MAX_H_ITERATIONS]):
         sums = density_sums(i, h_i, pos, mass, cell_start, cell_end, params, iparams)
+        loops_done += 1
         rho_i = sums[0]
         drho_dh = sums[1]
         phi = smoothing_constraint(h_i, rho_i, m_sph)
@@ -347,7 +426,7 @@ def density_pass_item(i, pos, vel_pred, mass, entropy_pred, h, rho, grad_h, pres
     pressure[i] = p_i
     c_sound[i] = c_i
     force_factor[i] = pressure_force_factor(f_i, p_i, rho_i)
-    status[i] = state
+    status[i] = state + STATUS_ITERATION * loops_done
     if static(USE_BALSARA):
         gradients = velocity_gradient_sums(i, h_i, pos, vel_pred, mass, cell_start, cell_end, params, iparams)
         balsara[i] = balsara_switch(gradients[0] / rho_i, gradients[1] / rho_i, c_i, h_i)
@@ -355,12 +434,13 @@ def density_pass_item(i, pos, vel_pred, mass, entropy_pred, h, rho, grad_h, pres
 
 # ------------------------------------------------------------------------------------------------ force
 @shared("pos", "vel_pred", "mass", "h", "rho", "c_sound", "force_factor", "balsara", "accel", "dentropy_dt",
-        "dt_local", "cell_start", "cell_end", "params", "iparams")
+        "dt_local", "div_v", "cell_start", "cell_end", "params", "iparams")
 def force_pass_item(i, pos, vel_pred, mass, h, rho, c_sound, force_factor, balsara, accel, dentropy_dt, dt_local,
-                    cell_start, cell_end, params, iparams):
+                    div_v, cell_start, cell_end, params, iparams):
     """Pass 2: Springel & Hernquist (2002) accelerations with the seed's viscosity, dA_i/dt and the Courant
     time step, over all j with r_ij < max(h_i, h_j). Every pair term is the same floating-point expression
-    seen from i and from j, so the sum of m_i a_i vanishes to round-off."""
+    seen from i and from j, so the sum of m_i a_i vanishes to round-off. The velocity divergence
+    rho_i div v_i = -sum_j m_j w_ij dW_ij(h_i)/dr comes for free (it predicts h for the next step)."""
     x_i = pos[i]
     v_i = vel_pred[i]
     h_i = h[i]
@@ -371,22 +451,28 @@ def force_pass_item(i, pos, vel_pred, mass, h, rho, c_sound, force_factor, balsa
     alpha = params[P_ALPHA]
     acc = vec3(real(0.0), real(0.0), real(0.0))
     heating = real(0.0)
+    divergence = real(0.0)
     v_signal_max = c_i + c_i
-    for s in range(stencil_size(iparams)):
-        cell = stencil_cell(x_i, s, params, iparams)
-        if cell >= 0:
-            for j in range(cell_start[cell], cell_end[cell]):
+    search = fmax(h_i, params[P_H_MAX])  # every j with r_ij < max(h_i, h_j) lies within this
+    h_inv_i = real(1.0) / h_i
+    gradient_norm_i = kernel_norm(h_inv_i) * h_inv_i  # dW/dr(r, h_i) = this * w'(r / h_i)
+    for row in range(row_count(x_i, search, params, iparams)):
+        for part in range(2):
+            span = row_span(x_i, search, row, part, cell_start, cell_end, params, iparams)
+            for j in range(span[0], span[1]):
                 d = separation(x_i, pos[j], params)
                 r2 = dot(d, d)
                 h_j = h[j]
                 h_max = fmax(h_i, h_j)
                 if r2 < h_max * h_max and r2 > real(0.0):
                     r = sqrt(r2)
-                    dw_i = kernel_gradient_magnitude(r, h_i)
+                    r_inv = real(1.0) / r
+                    dw_i = gradient_norm_i * kernel_dw(r * h_inv_i)
                     dw_j = kernel_gradient_magnitude(r, h_j)
                     pair = factor_i * dw_i + force_factor[j] * dw_j
                     c_j = c_sound[j]
-                    w_ij = dot(v_i - vel_pred[j], d) / r
+                    w_ij = dot(v_i - vel_pred[j], d) * r_inv
+                    divergence -= mass[j] * w_ij * dw_i
                     v_signal_max = fmax(v_signal_max, signal_velocity(c_i, c_j, w_ij))
                     if static(USE_VISCOSITY):
                         alpha_ij = alpha
@@ -396,10 +482,11 @@ def force_pass_item(i, pos, vel_pred, mass, h, rho, c_sound, force_factor, balsa
                         dw_mean = real(0.5) * (dw_i + dw_j)
                         pair = pair + pi_ij * dw_mean
                         heating += mass[j] * pi_ij * w_ij * dw_mean
-                    acc = acc - d * (mass[j] * pair / r)
+                    acc = acc - d * (mass[j] * pair * r_inv)
     accel[i] = acc
     dentropy_dt[i] = entropy_rate_prefactor(rho_i, params[P_GAMMA]) * heating
     dt_local[i] = real(2.0) * params[P_COURANT] * h_i / v_signal_max
+    div_v[i] = divergence / rho_i
 
 
 @shared("pos", "h", "counts", "cell_start", "cell_end", "params", "iparams")
@@ -411,10 +498,11 @@ def neighbour_count_item(i, pos, h, counts, cell_start, cell_end, params, iparam
     n_density = int(0)
     n_force = int(0)
     n_candidates = int(0)
-    for s in range(stencil_size(iparams)):
-        cell = stencil_cell(x_i, s, params, iparams)
-        if cell >= 0:
-            for j in range(cell_start[cell], cell_end[cell]):
+    search = fmax(h_i, params[P_H_MAX])
+    for row in range(row_count(x_i, search, params, iparams)):
+        for part in range(2):
+            span = row_span(x_i, search, row, part, cell_start, cell_end, params, iparams)
+            for j in range(span[0], span[1]):
                 d = separation(x_i, pos[j], params)
                 r2 = dot(d, d)
                 n_candidates += 1
@@ -429,10 +517,13 @@ def neighbour_count_item(i, pos, h, counts, cell_start, cell_end, params, iparam
 
 
 # ------------------------------------------------------------------------------------------------ integrator
-@shared("pos", "vel", "vel_pred", "accel", "entropy", "entropy_pred", "dentropy_dt", "params")
-def kick_drift_item(i, pos, vel, vel_pred, accel, entropy, entropy_pred, dentropy_dt, params):
+@shared("pos", "vel", "vel_pred", "accel", "entropy", "entropy_pred", "dentropy_dt", "h", "div_v", "params")
+def kick_drift_item(i, pos, vel, vel_pred, accel, entropy, entropy_pred, dentropy_dt, h, div_v, params):
     """Leapfrog (KDK): half kick, full drift, and the predicted v, A at the end of the step that the passes
-    use (as GADGET-2 predicts them with the old accelerations)."""
+    use (as GADGET-2 predicts them with the old accelerations). The first guess of the h iteration follows
+    the constraint h^d rho = const along the flow: dh/dt = h div v / d (GADGET-2 does the same)."""
+    growth = div_v[i] * params[P_DT] / real(DIM_REAL)
+    h[i] = h[i] * (real(1.0) + fmin(fmax(growth, real(-0.3)), real(0.3)))
     half = params[P_HALF_DT]
     a_i = accel[i]
     v_half = vel[i] + a_i * half
@@ -475,6 +566,7 @@ def reduce_item(b, pos, vel, mass, entropy, rho, h, dt_local, status, partials, 
     dt_min = real(1.0e30)
     too_small = real(0.0)
     not_converged = real(0.0)
+    h_loops = real(0.0)
     lower = pos[start]
     upper = pos[start]
     for k in range(start, end):
@@ -486,10 +578,12 @@ def reduce_item(b, pos, vel, mass, entropy, rho, h, dt_local, status, partials, 
         mass_sum += m_k
         h_max = fmax(h_max, h[k])
         dt_min = fmin(dt_min, dt_local[k])
-        if status[k] == STATUS_GRID_TOO_SMALL:
+        state = status[k] % STATUS_ITERATION
+        if state == STATUS_GRID_TOO_SMALL:
             too_small += real(1.0)
-        if status[k] == STATUS_NOT_CONVERGED:
+        if state == STATUS_NOT_CONVERGED:
             not_converged += real(1.0)
+        h_loops += real(status[k] // STATUS_ITERATION)
         x_k = pos[k]
         lower = vec3(fmin(lower[0], x_k[0]), fmin(lower[1], x_k[1]), fmin(lower[2], x_k[2]))
         upper = vec3(fmax(upper[0], x_k[0]), fmax(upper[1], x_k[1]), fmax(upper[2], x_k[2]))
@@ -510,6 +604,7 @@ def reduce_item(b, pos, vel, mass, entropy, rho, h, dt_local, status, partials, 
     partials[base + R_X_MAX] = upper[0]
     partials[base + R_X_MAX + 1] = upper[1]
     partials[base + R_X_MAX + 2] = upper[2]
+    partials[base + R_H_LOOPS] = h_loops
 
 
 # ------------------------------------------------------------------------------------------------ kernels
@@ -545,10 +640,11 @@ KERNELS = [
                [("pos", VEC_ARRAY), ("vel_pred", VEC_ARRAY), ("mass", REAL_ARRAY), ("h", REAL_ARRAY),
                 ("rho", REAL_ARRAY), ("c_sound", REAL_ARRAY), ("force_factor", REAL_ARRAY),
                 ("balsara", REAL_ARRAY), ("accel", VEC_ARRAY), ("dentropy_dt", REAL_ARRAY),
-                ("dt_local", REAL_ARRAY)] + _GRID),
+                ("dt_local", REAL_ARRAY), ("div_v", REAL_ARRAY)] + _GRID),
     KernelSpec("neighbour_count", "neighbour_count_item",
                [("pos", VEC_ARRAY), ("h", REAL_ARRAY), ("counts", INT_ARRAY)] + _GRID),
-    KernelSpec("kick_drift", "kick_drift_item", _PARTICLE_STATE[:1] + _PARTICLE_STATE[1:] + [("params", REAL_ARRAY)]),
+    KernelSpec("kick_drift", "kick_drift_item", _PARTICLE_STATE + [("h", REAL_ARRAY), ("div_v", REAL_ARRAY),
+                                                                   ("params", REAL_ARRAY)]),
     KernelSpec("kick", "kick_item", _PARTICLE_STATE[1:] + [("params", REAL_ARRAY)]),
     KernelSpec("reduce", "reduce_item",
                [("pos", VEC_ARRAY), ("vel", VEC_ARRAY), ("mass", REAL_ARRAY), ("entropy", REAL_ARRAY),

@@ -40,11 +40,13 @@ def measure(n: int, backend: str, device: str, precision: str, steps: int = 10, 
         sim.step(sim.last.dt_next)
     sim.backend.synchronize()
     setup_s = time.perf_counter() - start
+    loops_before = sim.h_loops
     start = time.perf_counter()
     for _ in range(steps):
         sim.step(sim.last.dt_next)
     sim.backend.synchronize()
     elapsed = time.perf_counter() - start
+    h_loops = (sim.h_loops - loops_before) / (sim.n * steps)
     # one more set of steps with every phase synchronised and timed
     sim.profile = True
     profile_start = time.perf_counter()
@@ -57,7 +59,7 @@ def measure(n: int, backend: str, device: str, precision: str, steps: int = 10, 
         "n_particles": sim.n, "backend": backend, "device": device, "precision": precision, "steps": steps,
         "seconds_per_step": elapsed / steps, "particle_steps_per_s": sim.n * steps / elapsed,
         "setup_and_compile_s": setup_s, "phase_fractions": phases,
-        "neighbours_mean": float(counts["force"].mean()),
+        "neighbours_mean": float(counts["force"].mean()), "density_loops_per_step": h_loops,
         "candidate_efficiency": float(counts["density"].sum() / counts["candidates"].sum()),
         "machine": platform.node(), "processor": platform.processor() or platform.machine(),
     }

@@ -61,22 +61,33 @@ def inverse_h_power(h_inv):
 
 
 @shared()
+def kernel_norm(h_inv):
+    """sigma_d / h^d: W(r, h) = kernel_norm(1/h) w(r/h). Loops hoist it out of their neighbour sums."""
+    return real(KERNEL_NORM) * inverse_h_power(h_inv)
+
+
+@shared()
+def h_derivative_shape(u):
+    """d w(u) + u w'(u): dW/dh = -sigma_d / h^(d+1) times this (the grad-h term of the seed)."""
+    return real(DIM_REAL) * kernel_w(u) + u * kernel_dw(u)
+
+
+@shared()
 def kernel_value(r, h):
     """W(r, h): the kernel of the scene (``kernel_w`` is bound to the chosen shape)."""
     h_inv = real(1.0) / h
-    return real(KERNEL_NORM) * inverse_h_power(h_inv) * kernel_w(r * h_inv)
+    return kernel_norm(h_inv) * kernel_w(r * h_inv)
 
 
 @shared()
 def kernel_gradient_magnitude(r, h):
     """dW/dr (r, h), zero outside the support; grad_i W = dW/dr * r_ij / r."""
     h_inv = real(1.0) / h
-    return real(KERNEL_NORM) * inverse_h_power(h_inv) * h_inv * kernel_dw(r * h_inv)
+    return kernel_norm(h_inv) * h_inv * kernel_dw(r * h_inv)
 
 
 @shared()
 def kernel_h_derivative(r, h):
     """dW/dh (r, h) = -sigma / h^(d+1) (d w + u w'): the grad-h term of the density (seed, f_i)."""
     h_inv = real(1.0) / h
-    u = r * h_inv
-    return -real(KERNEL_NORM) * inverse_h_power(h_inv) * h_inv * (real(DIM_REAL) * kernel_w(u) + u * kernel_dw(u))
+    return -kernel_norm(h_inv) * h_inv * h_derivative_shape(r * h_inv)
