@@ -51,7 +51,80 @@ def build_parser() -> argparse.ArgumentParser:
     for name, module in SCENES.items():
         _add_run_options(scenes.add_parser(name, help=module.DESCRIPTION, description=module.DESCRIPTION), module)
     commands.add_parser("info", help="versions, backends and devices available here")
+    bench = commands.add_parser("bench", help="benchmarks: throughput, run time against error, PySPH")
+    kinds = bench.add_subparsers(dest="bench", required=True, parser_class=_Parser)
+    for name, text in (("throughput", "particle-steps per second of a uniform periodic 3D box"),
+                       ("accuracy", "run time against error across resolutions and settings, with a Pareto plot"),
+                       ("compare", "the Sod tube by gpusph and by PySPH on this machine, time at matched error")):
+        b = kinds.add_parser(name, help=text, description=text)
+        b.add_argument("--backend", default="taichi,warp" if name != "compare" else "warp",
+                       help="comma-separated backends")
+        b.add_argument("--device", default="cpu", help="comma-separated devices (cpu, cuda)")
+        b.add_argument("--precision", default="f32,f64" if name != "compare" else "f64",
+                       help="comma-separated precisions")
+        b.add_argument("--out", default="bench-results", help="directory for the JSON, CSV and PNG results")
+        if name == "throughput":
+            b.add_argument("--n", default="1e4,1e5", help="comma-separated particle numbers")
+            b.add_argument("--steps", type=int, default=10, help="timed steps per point")
+        if name == "accuracy":
+            b.add_argument("--quick", action="store_true", help="two resolutions per scene only")
+        if name == "compare":
+            b.add_argument("--pysph-python", default=None, help="a Python that can import pysph (default: this one)")
+            b.add_argument("--n", default="320,640,1280,2560", help="comma-separated resolutions (particles per "
+                                                                    "unit length on the dense side)")
     return parser
+
+
+def _split(text: str, choices=None) -> list[str]:
+    items = [t.strip() for t in text.split(",") if t.strip()]
+    for item in items:
+        if choices and item not in choices:
+            raise UserError(f"'{item}' is not one of {', '.join(choices)}")
+    if not items:
+        raise UserError("an empty list")
+    return items
+
+
+def _bench(args) -> int:
+    from .bench import report
+
+    backends = _split(args.backend, BACKENDS)
+    devices = _split(args.device, DEVICES)
+    precisions = _split(args.precision, PRECISIONS)
+    if args.bench == "throughput":
+        from .bench.throughput import TABLE_COLUMNS, run_throughput
+
+        try:
+            sizes = [int(float(x)) for x in _split(args.n)]
+        except ValueError:
+            raise UserError(f"--n: expected numbers, got '{args.n}'") from None
+        records = run_throughput(backends, devices, precisions, sizes, args.steps)
+        paths = report.write_results(args.out, "throughput", records)
+        print(report.table(records, TABLE_COLUMNS))
+    elif args.bench == "accuracy":
+        from .bench.accuracy import best_settings, plot_accuracy, run_accuracy
+
+        records = run_accuracy(backends, devices, precisions, quick=args.quick)
+        paths = report.write_results(args.out, "accuracy", records)
+        paths += (plot_accuracy(records, f"{args.out}/accuracy.png"),)
+        print(report.table(best_settings(records), [
+            ("scene", "scene", ""), ("dim", "dim", "d"), ("n", "n", "d"), ("backend", "backend", ""),
+            ("device", "device", ""), ("precision", "precision", ""), ("N_ngb", "n_neighbours", ""),
+            ("error", "error", ".3e"), ("metric", "metric", ""), ("wall s", "wall_s", ".2f")]))
+    else:
+        from .bench.compare import plot_compare, run_compare
+
+        try:
+            resolutions = [int(x) for x in _split(args.n)]
+        except ValueError:
+            raise UserError(f"--n: expected integers, got '{args.n}'") from None
+        result = run_compare(args.pysph_python, resolutions, backends[0], devices[0], precisions[0])
+        paths = report.write_results(args.out, "compare", result["pysph"] + result["gpusph"])
+        paths += (plot_compare(result, f"{args.out}/compare.png"),)
+        print(report.table(result["matched_error"], [("L1(rho)", "L1_density", ".3e"), ("PySPH s", "pysph_s", ".2f"),
+                                                     ("gpusph s", "gpusph_s", ".2f"), ("speed-up", "speedup", ".1f")]))
+    print("wrote " + ", ".join(paths))
+    return 0
 
 
 def _info() -> int:
@@ -93,6 +166,8 @@ def main(argv=None) -> int:
     try:
         if args.command == "info":
             return _info()
+        if args.command == "bench":
+            return _bench(args)
         from .run import run_scene
 
         from .scenes import SCENES

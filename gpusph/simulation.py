@@ -53,7 +53,7 @@ class Parameters:
     h_tolerance: float = 1e-5  # relative tolerance on the constraint (tighter costs loops, not accuracy)
     max_h_iterations: int = 100
     cells_per_h: int = 2  # cell edge = largest h / cells_per_h (measured fastest, see the README)
-    reduce_block: int = 1024
+    reduce_block: int = 64  # particles per block of the first reduction level
 
     def check(self) -> None:
         if not self.gamma > 1.0:
@@ -160,7 +160,7 @@ class Simulation:
         self.spare = {name: be.array(kind, self.n) for name, kind in _CARRIED.items()}
         self.arrays.update({name: be.array(kind, self.n) for name, kind in _DERIVED.items()})
         self.arrays["balsara"] = be.from_numpy(REAL_ARRAY, np.ones(self.n))
-        self.arrays["partials"] = be.array(REAL_ARRAY, self.n_blocks * loops.N_REDUCED)
+        self.reduction_levels = self._reduction_tree(self.n_blocks)
         self.dev_params = be.from_numpy(REAL_ARRAY, self.params)
         self.dev_iparams = be.from_numpy(INT_ARRAY, self.iparams)
         self._cell_capacity = 0
@@ -198,6 +198,21 @@ class Simulation:
                 lo, hi = d.lower[axis], d.lower[axis] + d.size[axis]
                 if np.any(pos[:, axis] < lo) or np.any(pos[:, axis] >= hi):
                     raise UserError(f"particles outside the periodic box on axis {axis}")
+
+    def _reduction_tree(self, rows: int) -> list:
+        """Arrays of partial results, level by level, each padded with neutral rows to a multiple of COMBINE
+        rows so that a combine thread never needs to know where the data end."""
+        neutral = np.zeros(loops.N_REDUCED)
+        neutral[loops.R_DT_MIN] = 1e30
+        neutral[loops.R_X_MIN:loops.R_X_MIN + 3] = 1e30
+        neutral[loops.R_X_MAX:loops.R_X_MAX + 3] = -1e30
+        levels = []
+        while True:
+            padded = -(-rows // loops.COMBINE) * loops.COMBINE
+            levels.append((rows, self.backend.from_numpy(REAL_ARRAY, np.tile(neutral, padded))))
+            if rows <= 4 * loops.COMBINE:
+                return levels
+            rows = -(-rows // loops.COMBINE)
 
     def _upload_params(self) -> None:
         self.backend.copy_into(self.dev_params, self.params)
@@ -275,11 +290,15 @@ class Simulation:
         self._force_pass()
 
     def _partials(self) -> np.ndarray:
-        k, a = self.kernels, self.arrays
+        """Rows of partial reductions over all particles (a few hundred at most; the host merges them)."""
+        k, a, levels = self.kernels, self.arrays, self.reduction_levels
         k["reduce"](self.n_blocks, a["pos"], a["vel"], a["mass"], a["entropy"], a["rho"], a["h"], a["dt_local"],
-                    a["status"], a["partials"], self.dev_params, self.dev_iparams)
-        flat = self.backend.to_numpy(a["partials"]).astype(np.float64)
-        return flat[: self.n_blocks * loops.N_REDUCED].reshape(self.n_blocks, loops.N_REDUCED)
+                    a["status"], levels[0][1], self.dev_params, self.dev_iparams)
+        for (_, source), (rows, target) in zip(levels[:-1], levels[1:]):
+            k["combine"](rows, source, target)
+        rows, last = levels[-1]
+        flat = self.backend.to_numpy(last).astype(np.float64)
+        return flat[: rows * loops.N_REDUCED].reshape(rows, loops.N_REDUCED)
 
     def _reduce(self, step: int, dt: float) -> Diagnostics:
         red = self._partials()

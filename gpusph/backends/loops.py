@@ -454,6 +454,7 @@ def force_pass_item(i, pos, vel_pred, mass, h, rho, c_sound, force_factor, balsa
     divergence = real(0.0)
     v_signal_max = c_i + c_i
     search = fmax(h_i, params[P_H_MAX])  # every j with r_ij < max(h_i, h_j) lies within this
+    search2 = search * search
     h_inv_i = real(1.0) / h_i
     gradient_norm_i = kernel_norm(h_inv_i) * h_inv_i  # dW/dr(r, h_i) = this * w'(r / h_i)
     for row in range(row_count(x_i, search, params, iparams)):
@@ -462,9 +463,11 @@ def force_pass_item(i, pos, vel_pred, mass, h, rho, c_sound, force_factor, balsa
             for j in range(span[0], span[1]):
                 d = separation(x_i, pos[j], params)
                 r2 = dot(d, d)
-                h_j = h[j]
+                h_j = real(0.0)
+                if r2 < search2 and r2 > real(0.0):  # the cheap test first: most candidates stop here
+                    h_j = h[j]
                 h_max = fmax(h_i, h_j)
-                if r2 < h_max * h_max and r2 > real(0.0):
+                if r2 < h_max * h_max and h_j > real(0.0):
                     r = sqrt(r2)
                     r_inv = real(1.0) / r
                     dw_i = gradient_norm_i * kernel_dw(r * h_inv_i)
@@ -550,8 +553,9 @@ def kick_item(i, vel, vel_pred, accel, entropy, entropy_pred, dentropy_dt, param
 # ------------------------------------------------------------------------------------------------ reductions
 @shared("pos", "vel", "mass", "entropy", "rho", "h", "dt_local", "status", "partials", "params", "iparams")
 def reduce_item(b, pos, vel, mass, entropy, rho, h, dt_local, status, partials, params, iparams):
-    """Partial sums/extrema of one block of particles, in a fixed order (deterministic reductions); the host
-    combines the few block results. Every global reduction of a step goes through here."""
+    """Partial sums/extrema of one block of particles, in a fixed order (deterministic reductions); combine
+    passes merge the blocks on the device and the host merges the last few rows. Every global reduction of a
+    step goes through here."""
     block = iparams[I_REDUCE_BLOCK]
     start = b * block
     end = start + block
@@ -607,6 +611,26 @@ def reduce_item(b, pos, vel, mass, entropy, rho, h, dt_local, status, partials, 
     partials[base + R_H_LOOPS] = h_loops
 
 
+COMBINE = 64  # rows of partial results merged by one thread of a combine pass
+
+
+@shared("source", "target")
+def combine_item(b, source, target):
+    """One level of the reduction tree: merge COMBINE rows of partial results into one, slot by slot
+    (sums, maxima, minima) in a fixed order. Rows past the data are neutral (zeros, -1e30 or +1e30)."""
+    for slot in range(N_REDUCED):
+        merged = source[b * COMBINE * N_REDUCED + slot]
+        for k in range(1, COMBINE):
+            value = source[(b * COMBINE + k) * N_REDUCED + slot]
+            if slot == R_H_MAX or (slot >= R_X_MAX and slot < R_X_MAX + 3):
+                merged = fmax(merged, value)
+            elif slot == R_DT_MIN or (slot >= R_X_MIN and slot < R_X_MIN + 3):
+                merged = fmin(merged, value)
+            else:
+                merged = merged + value
+        target[b * N_REDUCED + slot] = merged
+
+
 # ------------------------------------------------------------------------------------------------ kernels
 _PARTICLE_STATE = [("pos", VEC_ARRAY), ("vel", VEC_ARRAY), ("vel_pred", VEC_ARRAY), ("accel", VEC_ARRAY),
                    ("entropy", REAL_ARRAY), ("entropy_pred", REAL_ARRAY), ("dentropy_dt", REAL_ARRAY)]
@@ -641,6 +665,7 @@ KERNELS = [
                 ("rho", REAL_ARRAY), ("c_sound", REAL_ARRAY), ("force_factor", REAL_ARRAY),
                 ("balsara", REAL_ARRAY), ("accel", VEC_ARRAY), ("dentropy_dt", REAL_ARRAY),
                 ("dt_local", REAL_ARRAY), ("div_v", REAL_ARRAY)] + _GRID),
+    KernelSpec("combine", "combine_item", [("source", REAL_ARRAY), ("target", REAL_ARRAY)]),
     KernelSpec("neighbour_count", "neighbour_count_item",
                [("pos", VEC_ARRAY), ("h", REAL_ARRAY), ("counts", INT_ARRAY)] + _GRID),
     KernelSpec("kick_drift", "kick_drift_item", _PARTICLE_STATE + [("h", REAL_ARRAY), ("div_v", REAL_ARRAY),

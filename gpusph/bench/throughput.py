@@ -63,3 +63,27 @@ def measure(n: int, backend: str, device: str, precision: str, steps: int = 10, 
         "candidate_efficiency": float(counts["density"].sum() / counts["candidates"].sum()),
         "machine": platform.node(), "processor": platform.processor() or platform.machine(),
     }
+
+
+def run_throughput(backends=("taichi", "warp"), devices=("cpu",), precisions=("f32", "f64"),
+                   sizes=(10**4, 10**5), steps: int = 10, log=print) -> list[dict]:
+    records = []
+    for device in devices:
+        for backend in backends:
+            for precision in precisions:
+                for n in sizes:
+                    record = measure(int(n), backend, device, precision, steps=steps)
+                    records.append(record)
+                    log(f"{backend}/{device}/{precision} N={record['n_particles']}: "
+                        f"{record['particle_steps_per_s']:.3g} particle-steps/s "
+                        f"({1e9 / record['particle_steps_per_s']:.1f} ns per particle-step)")
+    return records
+
+
+TABLE_COLUMNS = [("backend", "backend", ""), ("device", "device", ""), ("precision", "precision", ""),
+                 ("N", "n_particles", "d"), ("particle-steps/s", "particle_steps_per_s", ".3g"),
+                 ("density", "phase_fractions.density", ".0%"), ("force", "phase_fractions.force", ".0%"),
+                 ("grid+sort", "phase_fractions.grid", ".0%"), ("integrate", "phase_fractions.integrate", ".0%"),
+                 ("host sync", "phase_fractions.host sync", ".0%"),
+                 ("h loops", "density_loops_per_step", ".2f"),
+                 ("candidates used", "candidate_efficiency", ".0%"), ("setup+compile s", "setup_and_compile_s", ".1f")]

@@ -1,0 +1,126 @@
+"""Run time against error: the same scenes across resolutions, neighbour numbers, precisions and backends.
+
+A point is one full run of a scene (start-up and compilation excluded, reported apart); its error is the
+scene's metric against the analytic reference. The Pareto front (no other point is both faster and more
+accurate) is what a user picks settings from.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+
+import numpy as np
+
+from ..run import run_scene
+from ..scenes import SCENES
+
+# (scene, dim, resolutions, the metric on the error axis, extra settings)
+SWEEPS = [
+    ("sod", 1, (160, 320, 640, 1280, 2560), "L1_density", ({}, {"n_neighbours": 5.0})),
+    ("sod", 3, (32, 48, 64), "L1_density", ({},)),
+]
+OPTIONAL_SWEEPS = [  # scenes that exist once their modules are registered
+    ("sedov", 3, (16, 24, 32), "shock_radius_error", ({},)),
+    ("gresho", 2, (32, 64, 128), "L1_v_phi", ({},)),
+]
+
+
+def sweeps(quick: bool = False):
+    for scene, dim, ns, metric, variants in SWEEPS + [s for s in OPTIONAL_SWEEPS if s[0] in SCENES]:
+        yield scene, dim, (ns[:2] if quick else ns), metric, variants
+
+
+def run_accuracy(backends=("taichi", "warp"), devices=("cpu",), precisions=("f64", "f32"), quick=False,
+                 log=print) -> list[dict]:
+    records = []
+    for scene, dim, ns, metric, variants in sweeps(quick):
+        for backend, device, precision, variant, n in itertools.product(backends, devices, precisions, variants, ns):
+            settings = [f"{k}={v}" for k, v in variant.items()]
+            summary = run_scene(scene, dim=dim, n=n, backend=backend, device=device, precision=precision,
+                                settings=settings, progress=False)
+            summary.pop("simulation")
+            metrics = summary.get("metrics", {})
+            record = {
+                "scene": scene, "dim": dim, "n": n, "n_particles": summary["n_particles"], "backend": backend,
+                "device": device, "precision": precision,
+                "n_neighbours": summary["parameters"]["n_neighbours"] or "default",
+                "kernel": summary["parameters"]["kernel"], "wall_s": summary["loop_s"],
+                "startup_s": summary["startup_s"], "steps": summary["steps"],
+                "particle_steps_per_s": summary["particle_steps_per_s"], "metric": metric,
+                "error": metrics.get(metric), "energy_error": summary["energy_error"], "metrics": metrics,
+            }
+            records.append(record)
+            log(f"{scene} {dim}D n={n} {backend}/{device}/{precision} {variant or ''}: {metric} = "
+                f"{record['error']:.3e} in {record['wall_s']:.2f} s")
+    return records
+
+
+def pareto_front(points: list[tuple[float, float]]) -> list[int]:
+    """Indices of the points that no other point beats in both time and error."""
+    order = sorted(range(len(points)), key=lambda k: (points[k][0], points[k][1]))
+    front, best = [], float("inf")
+    for k in order:
+        if points[k][1] < best:
+            front.append(k)
+            best = points[k][1]
+    return front
+
+
+def plot_accuracy(records: list[dict], path: str) -> str:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    groups = sorted({(r["scene"], r["dim"]) for r in records})
+    fig, axes = plt.subplots(1, len(groups), figsize=(5.2 * len(groups), 4.2), constrained_layout=True,
+                             squeeze=False)
+    markers = {"taichi": "o", "warp": "s"}
+    for ax, (scene, dim) in zip(axes[0], groups):
+        subset = [r for r in records if (r["scene"], r["dim"]) == (scene, dim) and r["error"] is not None]
+        families = sorted({(r["backend"], r["device"], r["precision"], str(r["n_neighbours"])) for r in subset})
+        for family in families:
+            pts = sorted((r["wall_s"], r["error"], r["n"]) for r in subset
+                         if (r["backend"], r["device"], r["precision"], str(r["n_neighbours"])) == family)
+            label = f"{family[0]}/{family[1]}/{family[2]}" + ("" if family[3] == "default" else f", N_ngb={family[3]}")
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=markers.get(family[0], "^"), lw=0.8,
+                    label=label, alpha=0.85)
+            for t, e, n in pts:
+                ax.annotate(str(n), (t, e), fontsize=6, xytext=(2, 2), textcoords="offset points")
+        front = pareto_front([(r["wall_s"], r["error"]) for r in subset])
+        fx = [subset[k]["wall_s"] for k in front]
+        fy = [subset[k]["error"] for k in front]
+        ax.step(fx, fy, where="post", color="black", lw=1.5, alpha=0.4, label="Pareto front")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("wall time of the run [s]")
+        ax.set_ylabel(subset[0]["metric"] if subset else "error")
+        ax.set_title(f"{scene} {dim}D (labels: --n)")
+        ax.legend(fontsize=6)
+        ax.grid(True, which="both", alpha=0.3)
+    tmp = f"{path}.tmp-{os.getpid()}.png"
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)
+    return path
+
+
+def best_settings(records: list[dict]) -> list[dict]:
+    """For each scene, the Pareto-optimal runs (the table behind the plot)."""
+    picked = []
+    for scene, dim in sorted({(r["scene"], r["dim"]) for r in records}):
+        subset = [r for r in records if (r["scene"], r["dim"]) == (scene, dim) and r["error"] is not None]
+        picked.extend(subset[k] for k in pareto_front([(r["wall_s"], r["error"]) for r in subset]))
+    return picked
+
+
+def errors_fall_with_resolution(records: list[dict]) -> bool:
+    """Sanity of a sweep: within a family, the error at the highest n is below the one at the lowest n."""
+    ok = True
+    key = lambda r: (r["scene"], r["dim"], r["backend"], r["device"], r["precision"], str(r["n_neighbours"]))
+    for family in {key(r) for r in records}:
+        pts = sorted((r["n"], r["error"]) for r in records if key(r) == family and r["error"] is not None)
+        if len(pts) >= 2 and not pts[-1][1] < pts[0][1]:
+            ok = False
+    return ok and bool(np.isfinite([r["error"] for r in records if r["error"] is not None]).all())
