@@ -56,6 +56,8 @@ class Parameters:
     reduce_block: int = 64  # particles per block of the first reduction level
 
     def check(self) -> None:
+        if self.kernel not in kernels.KERNELS:
+            raise UserError(f"unknown kernel '{self.kernel}' (choose from {', '.join(kernels.KERNELS)})")
         if not self.gamma > 1.0:
             raise UserError(f"gamma must be > 1 (got {self.gamma})")
         if self.alpha < 0:
@@ -135,7 +137,7 @@ class Simulation:
                                    kernel=parameters.kernel, viscosity=parameters.viscosity,
                                    balsara=parameters.balsara)
         self.kernels = self.backend.compile(self.config)
-        n_ngb = parameters.n_neighbours or kernels.DEFAULT_NEIGHBOURS[dim]
+        n_ngb = parameters.n_neighbours or kernels.default_neighbours(parameters.kernel, dim)
         tolerance = parameters.h_tolerance
         self.params = np.zeros(loops.N_PARAMS)
         self.params[loops.P_GAMMA] = parameters.gamma

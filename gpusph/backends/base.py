@@ -39,7 +39,15 @@ class KernelConfig:
         return hashlib.sha1(repr(astuple(self)).encode()).hexdigest()[:12]
 
 
-KERNEL_SHAPES = {"cubic": ("cubic_spline_w", "cubic_spline_dw", kernels.CUBIC_SPLINE_NORM)}
+# kernel name -> (shape w(u), its derivative w'(u), normalisation per dimension)
+KERNEL_SHAPES = {
+    "cubic": ("cubic_spline_w", "cubic_spline_dw", kernels.CUBIC_SPLINE_NORM),
+    "quartic": ("quartic_spline_w", "quartic_spline_dw", kernels.kernel_norms("quartic")),
+    "quintic": ("quintic_spline_w", "quintic_spline_dw", kernels.kernel_norms("quintic")),
+    "wendland_c2": ("wendland_c2_w", "wendland_c2_dw", kernels.kernel_norms("wendland_c2")),
+    "wendland_c4": ("wendland_c4_w", "wendland_c4_dw", kernels.kernel_norms("wendland_c4")),
+    "wendland_c6": ("wendland_c6_w", "wendland_c6_dw", kernels.kernel_norms("wendland_c6")),
+}
 
 SHARED_MODULES = (*physics.PHYSICS_MODULES, loops)
 
@@ -120,6 +128,9 @@ class Backend:
                 if isinstance(value, float):
                     constants[name] = self.constant(value)
             namespace = codegen.build_namespace(SHARED_MODULES, {}, f"gpusph_{self.precision}_{key}")
+            for name, value in list(namespace.items()):
+                if type(value) is float:  # module-level float constants, at full precision
+                    namespace[name] = self.constant(value)
             namespace.update(self.primitives())
             namespace.update(constants)
             for f in codegen.shared_functions(SHARED_MODULES):

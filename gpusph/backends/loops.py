@@ -43,6 +43,11 @@ N_IPARAMS = 8
 
 SCAN_BLOCK = 1024  # cells per block of the exclusive scan
 
+# Non-dyadic float constants are named: the compilers bind module floats at float64 (a Warp literal is float32).
+H_EXPANSION = 1.26  # the h iteration's step up (2^(1/3)) while no upper bracket is known
+H_GROWTH_LIMIT = 0.3  # the largest relative change of the predicted h in one step
+FAR = 1.0e30  # neutral element of a minimum
+
 # ---- status of a particle's h iteration: state + STATUS_ITERATION * (neighbour loops it took) ----
 STATUS_OK = 0
 STATUS_GRID_TOO_SMALL = 1  # the constraint needs h beyond the grid's reach: rebuild with larger cells
@@ -414,7 +419,7 @@ def density_pass_item(i, pos, vel_pred, mass, entropy_pred, h, rho, grad_h, pres
             if have_upper == 1:
                 h_new = real(0.5) * (h_lo + h_hi)
             else:
-                h_new = fmin(real(1.26) * h_i, h_reach)
+                h_new = fmin(real(H_EXPANSION) * h_i, h_reach)
         h_i = h_new
     gamma = params[P_GAMMA]
     f_i = grad_h_factor(h_i, rho_i, drho_dh)
@@ -526,7 +531,7 @@ def kick_drift_item(i, pos, vel, vel_pred, accel, entropy, entropy_pred, dentrop
     use (as GADGET-2 predicts them with the old accelerations). The first guess of the h iteration follows
     the constraint h^d rho = const along the flow: dh/dt = h div v / d (GADGET-2 does the same)."""
     growth = div_v[i] * params[P_DT] / real(DIM_REAL)
-    h[i] = h[i] * (real(1.0) + fmin(fmax(growth, real(-0.3)), real(0.3)))
+    h[i] = h[i] * (real(1.0) + fmin(fmax(growth, -real(H_GROWTH_LIMIT)), real(H_GROWTH_LIMIT)))
     half = params[P_HALF_DT]
     a_i = accel[i]
     v_half = vel[i] + a_i * half
@@ -567,7 +572,7 @@ def reduce_item(b, pos, vel, mass, entropy, rho, h, dt_local, status, partials, 
     momentum = vec3(real(0.0), real(0.0), real(0.0))
     mass_sum = real(0.0)
     h_max = real(0.0)
-    dt_min = real(1.0e30)
+    dt_min = real(FAR)
     too_small = real(0.0)
     not_converged = real(0.0)
     h_loops = real(0.0)

@@ -13,14 +13,18 @@ with sigma_d = 4/3, 40/(7 pi), 8/pi in 1, 2, 3 dimensions.
 
 import math
 
+import numpy as np
+
 from ..backends.codegen import shared
 
 CUBIC_SPLINE_NORM = {1: 4.0 / 3.0, 2: 40.0 / (7.0 * math.pi), 3: 8.0 / math.pi}
 
-# Neighbour numbers (weighted, N_ngb = V_d h^d rho / m). 3D: 48 as GADGET (DesNumNgb) and SWIFT (eta = 1.2348);
-# 2D: 15 (SWIFT eta); 1D: 4, i.e. h = 2 dx, where the cubic spline sums to exactly 1 on a lattice (at SWIFT's 4.94
-# a uniform 1D lattice is off by 2.6e-3 and the Sod L1 error doubles: measured, see the README).
+# Neighbour numbers of the cubic spline (weighted, N_ngb = V_d h^d rho / m): 3D 48 as GADGET (DesNumNgb) and
+# SWIFT; 2D 15; 1D 4, i.e. h = 2 dx, where the cubic spline sums to exactly 1 on a lattice (with 5, h = 2.5 dx,
+# a uniform 1D lattice is off by 2.6e-3 and the Sod L1 error nearly doubles: measured, see the README).
+# Other kernels: see ``default_neighbours``.
 DEFAULT_NEIGHBOURS = {1: 4.0, 2: 15.0, 3: 48.0}
+RESOLUTION_ETA = 1.2348  # SWIFT's default: h_smooth = eta * mean spacing, h_smooth = H / gamma_K
 
 # Volume of the unit d-ball: the constraint of the seed (4 pi / 3) h^3 rho = M_sph and its analogues
 # 2 h rho = M_sph (1D) and pi h^2 rho = M_sph (2D).
@@ -47,6 +51,214 @@ def cubic_spline_dw(u):
         q = real(1.0) - u
         dw = real(-6.0) * q * q
     return dw
+
+
+# ---- further kernel shapes (issue: every kernel normalised in 1D/2D/3D, support radius h) ----
+# Non-dyadic constants are named: the compilers bind module floats at float64 (a Warp literal is float32).
+QUARTIC_KNOT_OUTER = 0.6  # 1.5 / 2.5
+QUARTIC_KNOT_INNER = 0.2  # 0.5 / 2.5
+QUINTIC_KNOT_OUTER = 2.0 / 3.0
+QUINTIC_KNOT_INNER = 1.0 / 3.0
+WENDLAND_C4_QUADRATIC = 35.0 / 3.0
+WENDLAND_C4_SLOPE = 56.0 / 3.0
+# Quartic (M5) and quintic (M6) B-splines (Schoenberg 1946; Price 2012, eqs. 7-8), rescaled from their
+# natural supports 2.5 and 3 to u in [0, 1]; Wendland (1995) C2, C4, C6 functions in the dimension-dependent
+# forms of Dehnen & Aly (2012, Table 1). The normalisations sigma_d are computed exactly from the polynomials
+# (``kernel_norms``), not typed in.
+
+
+@shared()
+def quartic_spline_w(u):
+    w = real(0.0)
+    if u < real(1.0):
+        a = real(1.0) - u
+        w = a * a * a * a
+        if u < real(QUARTIC_KNOT_OUTER):
+            b = real(QUARTIC_KNOT_OUTER) - u
+            w -= real(5.0) * b * b * b * b
+        if u < real(QUARTIC_KNOT_INNER):
+            c = real(QUARTIC_KNOT_INNER) - u
+            w += real(10.0) * c * c * c * c
+    return w
+
+
+@shared()
+def quartic_spline_dw(u):
+    dw = real(0.0)
+    if u < real(1.0):
+        a = real(1.0) - u
+        dw = real(-4.0) * a * a * a
+        if u < real(QUARTIC_KNOT_OUTER):
+            b = real(QUARTIC_KNOT_OUTER) - u
+            dw += real(20.0) * b * b * b
+        if u < real(QUARTIC_KNOT_INNER):
+            c = real(QUARTIC_KNOT_INNER) - u
+            dw -= real(40.0) * c * c * c
+    return dw
+
+
+@shared()
+def quintic_spline_w(u):
+    w = real(0.0)
+    if u < real(1.0):
+        a = real(1.0) - u
+        w = a * a * a * a * a
+        if u < real(QUINTIC_KNOT_OUTER):
+            b = real(QUINTIC_KNOT_OUTER) - u
+            w -= real(6.0) * b * b * b * b * b
+        if u < real(QUINTIC_KNOT_INNER):
+            c = real(QUINTIC_KNOT_INNER) - u
+            w += real(15.0) * c * c * c * c * c
+    return w
+
+
+@shared()
+def quintic_spline_dw(u):
+    dw = real(0.0)
+    if u < real(1.0):
+        a = real(1.0) - u
+        dw = real(-5.0) * a * a * a * a
+        if u < real(QUINTIC_KNOT_OUTER):
+            b = real(QUINTIC_KNOT_OUTER) - u
+            dw += real(30.0) * b * b * b * b
+        if u < real(QUINTIC_KNOT_INNER):
+            c = real(QUINTIC_KNOT_INNER) - u
+            dw -= real(75.0) * c * c * c * c
+    return dw
+
+
+@shared()
+def wendland_c2_w(u):
+    w = real(0.0)
+    if u < real(1.0):
+        a = real(1.0) - u
+        if static(DIM == 1):
+            w = a * a * a * (real(1.0) + real(3.0) * u)
+        else:
+            w = a * a * a * a * (real(1.0) + real(4.0) * u)
+    return w
+
+
+@shared()
+def wendland_c2_dw(u):
+    dw = real(0.0)
+    if u < real(1.0):
+        a = real(1.0) - u
+        if static(DIM == 1):
+            dw = real(-12.0) * u * a * a
+        else:
+            dw = real(-20.0) * u * a * a * a
+    return dw
+
+
+@shared()
+def wendland_c4_w(u):
+    w = real(0.0)
+    if u < real(1.0):
+        a = real(1.0) - u
+        if static(DIM == 1):
+            w = a * a * a * a * a * (real(1.0) + real(5.0) * u + real(8.0) * u * u)
+        else:
+            w = a * a * a * a * a * a * (real(1.0) + real(6.0) * u + real(WENDLAND_C4_QUADRATIC) * u * u)
+    return w
+
+
+@shared()
+def wendland_c4_dw(u):
+    dw = real(0.0)
+    if u < real(1.0):
+        a = real(1.0) - u
+        if static(DIM == 1):
+            dw = real(-14.0) * u * a * a * a * a * (real(1.0) + real(4.0) * u)
+        else:
+            dw = -real(WENDLAND_C4_SLOPE) * u * a * a * a * a * a * (real(1.0) + real(5.0) * u)
+    return dw
+
+
+@shared()
+def wendland_c6_w(u):
+    w = real(0.0)
+    if u < real(1.0):
+        a = real(1.0) - u
+        a2 = a * a
+        a4 = a2 * a2
+        if static(DIM == 1):
+            w = a4 * a2 * a * (real(1.0) + real(7.0) * u + real(19.0) * u * u + real(21.0) * u * u * u)
+        else:
+            w = a4 * a4 * (real(1.0) + real(8.0) * u + real(25.0) * u * u + real(32.0) * u * u * u)
+    return w
+
+
+@shared()
+def wendland_c6_dw(u):
+    dw = real(0.0)
+    if u < real(1.0):
+        a = real(1.0) - u
+        a2 = a * a
+        a4 = a2 * a2
+        if static(DIM == 1):
+            dw = real(-6.0) * u * a4 * a2 * (real(3.0) + real(18.0) * u + real(35.0) * u * u)
+        else:
+            dw = real(-22.0) * u * a4 * a2 * a * (real(1.0) + real(7.0) * u + real(16.0) * u * u)
+    return dw
+
+
+# Piecewise polynomial form of each shape, for exact normalisation: {dim: [(u_max, coefficients low->high)]},
+# each piece valid on [0, u_max) and the pieces added (a shifted power (c - u)^k is expanded by numpy).
+def _pieces(name: str, dim: int):
+    from numpy.polynomial import polynomial as P
+
+    def shifted(c, k, scale=1.0):  # scale * (c - u)^k on [0, c)
+        return (c, scale * P.polypow([c, -1.0], k))
+
+    if name == "cubic":
+        return [(0.5, np.array([1.0, 0.0, -6.0, 6.0]) - 2.0 * P.polypow([1.0, -1.0], 3)),
+                shifted(1.0, 3, 2.0)]
+    if name == "quartic":
+        return [shifted(1.0, 4), shifted(0.6, 4, -5.0), shifted(0.2, 4, 10.0)]
+    if name == "quintic":
+        return [shifted(1.0, 5), shifted(2.0 / 3.0, 5, -6.0), shifted(1.0 / 3.0, 5, 15.0)]
+    base = {("wendland_c2", True): (3, [1.0, 3.0]), ("wendland_c2", False): (4, [1.0, 4.0]),
+            ("wendland_c4", True): (5, [1.0, 5.0, 8.0]), ("wendland_c4", False): (6, [1.0, 6.0, 35.0 / 3.0]),
+            ("wendland_c6", True): (7, [1.0, 7.0, 19.0, 21.0]), ("wendland_c6", False): (8, [1.0, 8.0, 25.0, 32.0])}
+    k, poly = base[(name, dim == 1)]
+    return [(1.0, P.polymul(P.polypow([1.0, -1.0], k), poly))]
+
+
+def kernel_norms(name: str) -> dict:
+    """sigma_d = 1 / (S_d int_0^1 w(u) u^(d-1) du) per dimension, S_d = 2, 2 pi, 4 pi, exactly."""
+    from numpy.polynomial import polynomial as P
+
+    surface = {1: 2.0, 2: 2.0 * math.pi, 3: 4.0 * math.pi}
+    norms = {}
+    for dim in (1, 2, 3):
+        total = 0.0
+        for u_max, coefficients in _pieces(name, dim):
+            antiderivative = P.polyint(P.polymul(coefficients, [0.0] * (dim - 1) + [1.0]))
+            total += P.polyval(u_max, antiderivative)
+        norms[dim] = 1.0 / (surface[dim] * total)
+    return norms
+
+
+KERNELS = ("cubic", "quartic", "quintic", "wendland_c2", "wendland_c4", "wendland_c6")
+
+
+def kernel_gamma(name: str, dim: int) -> float:
+    """H / h_smooth with h_smooth = 2 sigma, sigma^2 = int r^2 W dV / d (Dehnen & Aly 2012; SWIFT's gamma_K)."""
+    from numpy.polynomial import polynomial as P
+
+    surface = {1: 2.0, 2: 2.0 * math.pi, 3: 4.0 * math.pi}
+    second_moment = sum(P.polyval(u_max, P.polyint(P.polymul(c, [0.0] * (dim + 1) + [1.0])))
+                        for u_max, c in _pieces(name, dim)) * kernel_norms(name)[dim] * surface[dim]
+    return 1.0 / (2.0 * math.sqrt(second_moment / dim))
+
+
+def default_neighbours(name: str, dim: int) -> float:
+    """The weighted neighbour number of a kernel: V_d (eta gamma_K)^d at SWIFT's eta = 1.2348 (3D: cubic 48.0,
+    quartic 64.9, quintic 83.5, Wendland C2 57.3, C4 84.9, C6 115.9); the cubic keeps DEFAULT_NEIGHBOURS."""
+    if name == "cubic":
+        return DEFAULT_NEIGHBOURS[dim]
+    return round(UNIT_BALL_VOLUME[dim] * (RESOLUTION_ETA * kernel_gamma(name, dim)) ** dim, 1)
 
 
 @shared()

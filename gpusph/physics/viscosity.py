@@ -9,6 +9,8 @@ dA_i/dt = 1/2 (gamma - 1) / rho_i^(gamma - 1) sum_j m_j Pi_ij v_ij . grad_i W_ba
 
 from ..backends.codegen import shared
 
+BALSARA_EPSILON = 1.0e-4  # the 1e-4 c / h of Balsara (1995) that keeps the switch finite
+
 
 @shared()
 def signal_velocity(c_i, c_j, w_ij):
@@ -29,4 +31,4 @@ def viscous_pi(alpha_ij, c_i, c_j, w_ij, rho_mean):
 def balsara_switch(div_v, curl_v, c, h):
     """f = |div v| / (|div v| + |curl v| + 1e-4 c / h) (Balsara 1995), suppresses viscosity in shear flows."""
     abs_div = fabs(div_v)
-    return abs_div / (abs_div + curl_v + real(1.0e-4) * c / h)
+    return abs_div / (abs_div + curl_v + real(BALSARA_EPSILON) * c / h)
