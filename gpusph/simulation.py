@@ -31,8 +31,7 @@ from .physics import kernels
 from .physics.host import host_physics
 
 # Arrays that belong to a particle and move with it when particles are reordered by cell.
-_CARRIED = {"pos": VEC_ARRAY, "vel": VEC_ARRAY, "vel_pred": VEC_ARRAY, "mass": REAL_ARRAY,
-            "entropy": REAL_ARRAY, "entropy_pred": REAL_ARRAY, "h": REAL_ARRAY, "ids": INT_ARRAY}
+_CARRIED = dict(loops.CARRIED)
 # Arrays recomputed every step from the carried ones.
 _DERIVED = {"rho": REAL_ARRAY, "grad_h": REAL_ARRAY, "pressure": REAL_ARRAY, "c_sound": REAL_ARRAY,
             "force_factor": REAL_ARRAY, "balsara": REAL_ARRAY, "status": INT_ARRAY, "accel": VEC_ARRAY,
@@ -165,6 +164,7 @@ class Simulation:
         self.reduction_levels = self._reduction_tree(self.n_blocks)
         self.dev_params = be.from_numpy(REAL_ARRAY, self.params)
         self.dev_iparams = be.from_numpy(INT_ARRAY, self.iparams)
+        self._uploaded_iparams = self.iparams.copy()
         self._cell_capacity = 0
         self.grid: GridPlan | None = None
         self.h_loops = 0.0  # neighbour loops of the h iteration, summed over particles and steps
@@ -217,8 +217,11 @@ class Simulation:
             rows = -(-rows // loops.COMBINE)
 
     def _upload_params(self) -> None:
+        """Copy the run-time scalars to the device (the int ones only when they changed)."""
         self.backend.copy_into(self.dev_params, self.params)
-        self.backend.copy_into(self.dev_iparams, self.iparams)
+        if self._uploaded_iparams is None or not np.array_equal(self._uploaded_iparams, self.iparams):
+            self.backend.copy_into(self.dev_iparams, self.iparams)
+            self._uploaded_iparams = self.iparams.copy()
 
     def _ensure_cells(self, ncells: int) -> None:
         if ncells <= self._cell_capacity:
@@ -254,8 +257,8 @@ class Simulation:
         k["scan_finish"](nc, a["cell_count"], a["cell_start"], a["cell_end"], a["cell_fill"], a["block_sum"])
         k["scatter"](n, a["cell_of"], a["cell_start"], a["cell_fill"], a["order"])
         k["sort_cells"](nc, a["cell_start"], a["cell_end"], a["order"])
-        for name, kind in _CARRIED.items():
-            k["gather_" + kind](n, a["order"], a[name], self.spare[name])
+        k["reorder"](n, a["order"], *[a[name] for name in _CARRIED], *[self.spare[name] for name in _CARRIED])
+        for name in _CARRIED:
             a[name], self.spare[name] = self.spare[name], a[name]
 
     # ------------------------------------------------------------------ passes
@@ -321,7 +324,7 @@ class Simulation:
         self.params[loops.P_DT] = dt
         self.params[loops.P_HALF_DT] = 0.5 * dt
         with self._phase("integrate"):
-            self._upload_params()
+            self.backend.copy_into(self.dev_params, self.params)
             k["kick_drift"](self.n, a["pos"], a["vel"], a["vel_pred"], a["accel"], a["entropy"],
                             a["entropy_pred"], a["dentropy_dt"], a["h"], a["div_v"], self.dev_params)
         if not all(self.domain.periodic[:self.domain.dim]):

@@ -323,10 +323,21 @@ def sort_cell_item(c, cell_start, cell_end, order):
         order[m + 1] = key
 
 
-@shared("order", "source", "target")
-def gather_item(k, order, source, target):
-    """Physical reordering by cell: the k-th particle of the new order is the order[k]-th of the old."""
-    target[k] = source[order[k]]
+@shared("order", "pos", "vel", "vel_pred", "mass", "entropy", "entropy_pred", "h", "ids", "pos_out", "vel_out",
+        "vel_pred_out", "mass_out", "entropy_out", "entropy_pred_out", "h_out", "ids_out")
+def reorder_item(k, order, pos, vel, vel_pred, mass, entropy, entropy_pred, h, ids, pos_out, vel_out, vel_pred_out,
+                 mass_out, entropy_out, entropy_pred_out, h_out, ids_out):
+    """Physical reordering by cell, all carried arrays in one pass: the k-th particle of the new order is the
+    order[k]-th of the old (neighbours then sit next to each other in memory)."""
+    old = order[k]
+    pos_out[k] = pos[old]
+    vel_out[k] = vel[old]
+    vel_pred_out[k] = vel_pred[old]
+    mass_out[k] = mass[old]
+    entropy_out[k] = entropy[old]
+    entropy_pred_out[k] = entropy_pred[old]
+    h_out[k] = h[old]
+    ids_out[k] = ids[old]
 
 
 # ------------------------------------------------------------------------------------------------ density
@@ -637,6 +648,9 @@ def combine_item(b, source, target):
 
 
 # ------------------------------------------------------------------------------------------------ kernels
+# the arrays that belong to a particle and move with it when particles are reordered by cell
+CARRIED = [("pos", VEC_ARRAY), ("vel", VEC_ARRAY), ("vel_pred", VEC_ARRAY), ("mass", REAL_ARRAY),
+           ("entropy", REAL_ARRAY), ("entropy_pred", REAL_ARRAY), ("h", REAL_ARRAY), ("ids", INT_ARRAY)]
 _PARTICLE_STATE = [("pos", VEC_ARRAY), ("vel", VEC_ARRAY), ("vel_pred", VEC_ARRAY), ("accel", VEC_ARRAY),
                    ("entropy", REAL_ARRAY), ("entropy_pred", REAL_ARRAY), ("dentropy_dt", REAL_ARRAY)]
 _GRID = [("cell_start", INT_ARRAY), ("cell_end", INT_ARRAY), ("params", REAL_ARRAY), ("iparams", INT_ARRAY)]
@@ -656,10 +670,8 @@ KERNELS = [
                                            ("cell_fill", INT_ARRAY), ("order", INT_ARRAY)]),
     KernelSpec("sort_cells", "sort_cell_item", [("cell_start", INT_ARRAY), ("cell_end", INT_ARRAY),
                                                 ("order", INT_ARRAY)]),
-    KernelSpec("gather_vec", "gather_item", [("order", INT_ARRAY), ("source", VEC_ARRAY), ("target", VEC_ARRAY)]),
-    KernelSpec("gather_real", "gather_item", [("order", INT_ARRAY), ("source", REAL_ARRAY),
-                                              ("target", REAL_ARRAY)]),
-    KernelSpec("gather_int", "gather_item", [("order", INT_ARRAY), ("source", INT_ARRAY), ("target", INT_ARRAY)]),
+    KernelSpec("reorder", "reorder_item", [("order", INT_ARRAY)] + CARRIED
+               + [(name + "_out", kind) for name, kind in CARRIED]),
     KernelSpec("density_pass", "density_pass_item",
                [("pos", VEC_ARRAY), ("vel_pred", VEC_ARRAY), ("mass", REAL_ARRAY), ("entropy_pred", REAL_ARRAY),
                 ("h", REAL_ARRAY), ("rho", REAL_ARRAY), ("grad_h", REAL_ARRAY), ("pressure", REAL_ARRAY),
