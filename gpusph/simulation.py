@@ -52,7 +52,7 @@ class Parameters:
     h_tolerance: float = 1e-5  # relative tolerance on the constraint (tighter costs loops, not accuracy)
     max_h_iterations: int = 100
     cells_per_h: int = 2  # cell edge = largest h / cells_per_h (measured fastest, see the README)
-    reduce_block: int = 64  # particles per block of the first reduction level
+    reduce_block: int = 64  # particles per row of the first reduction level
 
     def check(self) -> None:
         if self.kernel not in kernels.KERNELS:
@@ -148,8 +148,8 @@ class Simulation:
         self.iparams = np.zeros(loops.N_IPARAMS, dtype=np.int64)
         self.iparams[loops.I_N] = self.n
         self.iparams[loops.I_MAX_H_ITERATIONS] = parameters.max_h_iterations
-        self.iparams[loops.I_REDUCE_BLOCK] = parameters.reduce_block
         self.n_blocks = (self.n + parameters.reduce_block - 1) // parameters.reduce_block
+        self.iparams[loops.I_REDUCE_ROWS] = self.n_blocks
 
         be = self.backend
         pos = np.array(particles.pos, dtype=np.float64)

@@ -97,6 +97,9 @@ class Backend:
         """A callable launch(n, *arrays) for spec."""
         raise NotImplementedError
 
+    def configure_module(self, name: str) -> None:
+        """Framework options for the compiled module of one configuration (none by default)."""
+
     def constant(self, value: float) -> Any:
         """A float compile-time constant as the framework reads it at full (float64) precision."""
         return value
@@ -128,6 +131,7 @@ class Backend:
                 if isinstance(value, float):
                     constants[name] = self.constant(value)
             namespace = codegen.build_namespace(SHARED_MODULES, {}, f"gpusph_{self.precision}_{key}")
+            self.configure_module(namespace["__name__"])
             for name, value in list(namespace.items()):
                 if type(value) is float:  # module-level float constants, at full precision
                     namespace[name] = self.constant(value)

@@ -37,7 +37,7 @@ I_N = 0  # number of particles
 I_NCELL_X = 1  # cells per axis (x, y, z)
 I_NCELLS = 4  # cells in all
 I_MAX_H_ITERATIONS = 5
-I_REDUCE_BLOCK = 6  # particles per reduction block
+I_REDUCE_ROWS = 6  # rows of the first reduction level (each sums every I_REDUCE_ROWS-th particle)
 I_NSCAN_BLOCKS = 7
 N_IPARAMS = 8
 
@@ -572,11 +572,10 @@ def reduce_item(b, pos, vel, mass, entropy, rho, h, dt_local, status, partials, 
     """Partial sums/extrema of one block of particles, in a fixed order (deterministic reductions); combine
     passes merge the blocks on the device and the host merges the last few rows. Every global reduction of a
     step goes through here."""
-    block = iparams[I_REDUCE_BLOCK]
-    start = b * block
-    end = start + block
-    if end > iparams[I_N]:
-        end = iparams[I_N]
+    # row b takes particles b, b + T, b + 2T, ... (T rows in all): neighbouring threads read neighbouring
+    # particles, so the reads are coalesced on a GPU, and the order of every sum is still fixed
+    stride = iparams[I_REDUCE_ROWS]
+    count = (iparams[I_N] - b + stride - 1) // stride
     gamma = params[P_GAMMA]
     e_kin = real(0.0)
     e_int = real(0.0)
@@ -587,9 +586,10 @@ def reduce_item(b, pos, vel, mass, entropy, rho, h, dt_local, status, partials, 
     too_small = real(0.0)
     not_converged = real(0.0)
     h_loops = real(0.0)
-    lower = pos[start]
-    upper = pos[start]
-    for k in range(start, end):
+    lower = pos[b]
+    upper = pos[b]
+    for t in range(count):
+        k = b + t * stride
         m_k = mass[k]
         v_k = vel[k]
         e_kin += real(0.5) * m_k * dot(v_k, v_k)

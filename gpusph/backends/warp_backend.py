@@ -4,6 +4,7 @@ Warp's CPU backend runs a kernel on one thread; on CUDA one thread per particle.
 """
 
 
+import os
 import typing
 from typing import Any, Callable
 
@@ -55,6 +56,15 @@ class WarpBackend(Backend):
 
     def constant(self, value: float) -> Any:
         return self.wp.float64(value)
+
+    def configure_module(self, name: str) -> None:
+        """Code-generation options of a configuration's module. Tuning knobs, all measured on an H100 (see
+        the README): GPUSPH_WARP_FAST_MATH (default on for float32 on CUDA: approximate division and square
+        root, as Taichi does by default) and GPUSPH_WARP_BLOCK_DIM (threads per block, default 256)."""
+        default_fast = "1" if (self.device == "cuda" and self.precision == "f32") else "0"
+        options = {"fast_math": os.environ.get("GPUSPH_WARP_FAST_MATH", default_fast) == "1",
+                   "block_dim": int(os.environ.get("GPUSPH_WARP_BLOCK_DIM", "256"))}
+        self.wp.set_module_options(options, module=name)
 
     def device_function(self, f: Callable, namespace: dict) -> Callable:
         annotations = {arg: typing.Any for arg in codegen.argument_names(f)}

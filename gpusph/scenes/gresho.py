@@ -1,0 +1,89 @@
+"""Gresho--Chan vortex: a steady rotating flow in exact pressure balance, 2D periodic unit box, gamma = 5/3.
+
+Uniform density rho = 1 on [0, 1)^2, the vortex centred at (1/2, 1/2) with the standard azimuthal velocity
+v_phi(r) = 5r (r < 0.2), 2 - 5r (0.2 <= r < 0.4), 0 outside, and the pressure P(r) that balances it with
+P(0) = ``p0`` = 5 (``gpusph.analytic.gresho``; Gresho & Chan 1990, Liska & Wendroff 2003, Springel 2010).
+The initial state is the exact steady solution, so every later state is compared with it.
+
+Initial conditions: a square lattice (``ic=lattice``, default) or a relaxed periodic glass tile
+(``ic=glass``) repeated over the box. The lattice is the default because the code's 2D glass tiles still
+have a 2% rms density scatter (measured), i.e. 3% pressure noise on P0 = 5, and the vortex does not do better on
+them (L1 0.173 against 0.167 at n = 64). The Balsara (1995) switch is on by default here (``--set
+balsara=false`` for plain alpha = 1 viscosity): the shear of the vortex is not a shock (measured at n = 64,
+t = 1: L1 0.216 without it, 0.167 with it). The default end time t = 1 is SWIFT's (GreshoVortex_2D); Springel (2010) and
+Hopkins (2015) also show t = 3 (``--t-end 3``).
+
+Metrics: ``L1_vphi``, the particle-mean |v_phi - v_phi_exact(r)| over 0.02 < r < 0.6 (``gresho_l1``, the
+literature's norm), ``L1_pressure`` the same for P, and ``vphi_peak``, the largest binned mean v_phi (exact:
+1 at r = 0.2).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..analytic import gresho as gresho_solution
+from ..errors import UserError
+from ..grid import Domain
+from ..physics import kernels
+from ..physics.host import host_physics
+from ..simulation import Parameters, Particles
+from .base import Setup
+from .sedov import neighbour_number, radial_profile, uniform_positions
+
+NAME = "gresho"
+DESCRIPTION = "Gresho-Chan vortex, 2D periodic unit box, rho = 1, P0 = 5, gamma = 5/3 (t_end = 1)"
+RESOLUTION_HELP = "particles per unit length of the box (default 64; for ic=glass a multiple of glass_tile = 16)"
+DIMS = (2,)
+DEFAULT_N = {2: 64}
+SETTINGS = {"p0": 5.0, "ic": "lattice", "glass_tile": 16, "r_min": 0.02, "r_max": 0.6}
+DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "balsara": True}
+CENTRE = (0.5, 0.5)
+
+
+def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
+    s = settings
+    if dim != 2:
+        raise UserError(f"gresho runs in 2D, not {dim}D")
+    if not s["p0"] > 0:
+        raise UserError("gresho: p0 must be positive")
+    if not 0 <= s["r_min"] < s["r_max"]:
+        raise UserError("gresho: need 0 <= r_min < r_max")
+    if n < 8:
+        raise UserError("gresho: --n must be at least 8")
+    pos = uniform_positions(2, n, s["ic"], s["glass_tile"], lower=0.0)
+    n_total = len(pos)
+    dx, dy = pos[:, 0] - CENTRE[0], pos[:, 1] - CENTRE[1]
+    r = np.hypot(dx, dy)
+    v_phi = gresho_solution.gresho_velocity(r)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scale = np.where(r > 0, v_phi / np.where(r > 0, r, 1.0), 0.0)
+    vel = np.zeros_like(pos)
+    vel[:, 0], vel[:, 1] = -dy * scale, dx * scale
+    gamma = parameters.gamma
+    pressure = gresho_solution.gresho_pressure(r, s["p0"])
+    entropy = host_physics(2).entropy_from_pressure(pressure, 1.0, gamma)
+    mass = np.full(n_total, 1.0 / n_total)
+    n_ngb = neighbour_number(parameters, 2)
+    h0 = np.full(n_total, np.sqrt(n_ngb / (np.pi * n_total)))
+    particles = Particles(pos=pos, vel=vel, mass=mass, entropy=entropy, h=h0)
+    domain = Domain(dim=2, lower=(0.0, 0.0, 0.0), size=(1.0, 1.0, 0.0), periodic=(True, True, False))
+
+    def compare(data: dict, time: float) -> dict:
+        return gresho_metrics(data, s)
+
+    return Setup(particles=particles, domain=domain, parameters=parameters, t_end=1.0, snap_every=0.25,
+                 compare=compare, info={"n_particles": n_total})
+
+
+def gresho_metrics(data: dict, s: dict) -> dict:
+    pos, vel = data["pos"], data["vel"]
+    r, v_phi = gresho_solution.azimuthal_velocity(pos[:, 0], pos[:, 1], vel[:, 0], vel[:, 1], CENTRE)
+    sel = (r > s["r_min"]) & (r < s["r_max"])
+    p_exact = gresho_solution.gresho_pressure(r[sel], s["p0"])
+    centres, mean = radial_profile(r, v_phi, 0.02, 0.5)
+    return {
+        "L1_vphi": gresho_solution.gresho_l1(r, v_phi, s["r_min"], s["r_max"]),
+        "L1_pressure": float(np.mean(np.abs(data["pressure"][sel] - p_exact))),
+        "vphi_peak": float(np.nanmax(mean)),
+    }

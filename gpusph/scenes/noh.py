@@ -1,0 +1,129 @@
+"""Noh (1987) implosion in 1D, 2D and 3D: cold gas streaming at unit speed towards the origin, gamma = 5/3.
+
+A segment, disc or ball of radius ``radius`` = 1 centred on the origin, uniform rho = 1, cold (P =
+``p_background`` = 1e-6), velocity v = -v0 r_hat with v0 = 1, surrounded by vacuum (open boundaries). A
+shock is born at the centre and runs outwards at u_s = v0/3; behind it the gas rests at rho = 4, 16, 64
+(1D, 2D, 3D) and P = 4/3, 16/3, 64/3; ahead of it the converging inflow has rho = (1 + t/r)^(d-1)
+(``gpusph.analytic.noh``).
+
+The outer edge falls inwards with the flow (the cold gas has no pressure to expand it) and its density
+deficit reaches only a smoothing length inwards; the gas that arrives at the shock by t started at r0 = 4t/3
+(= 0.8 at the default t = 0.6, shock at 0.2), so the edge never touches what is measured.
+
+Initial conditions: lattice (1D, and ``ic=lattice``) or a tiled periodic glass (``ic=glass``, default in 2D
+and 3D) cut to the ball. Metrics, with R_s = t/3:
+
+* ``post_shock_density``: the mean particle density over r_in R_s < r < r_out R_s (default 0.1, 0.8: away
+  from the centre, where SPH's "wall heating" leaves a density dip, and from the smeared shock);
+  ``post_shock_density_exact`` (4, 16, 64) and ``post_shock_density_error`` (relative);
+* ``shock_radius``: the shock in the velocity profile: going outward from the centre, the radius where the
+  binned mean radial speed |v_r| first reaches v0/2 (linear interpolation between bins of width 0.5/n);
+  ``shock_radius_error`` relative to R_s;
+* ``L1_density_relative``: particle-mean |rho - rho_exact| / rho_exact over r < 1.5 R_s.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..analytic import noh as noh_solution
+from ..errors import UserError
+from ..grid import Domain
+from ..physics import kernels
+from ..physics.host import host_physics
+from ..simulation import Parameters, Particles
+from .base import Setup
+from . import glass
+from .lattice import cubic_lattice
+from .sedov import neighbour_number, radial_profile
+
+NAME = "noh"
+DESCRIPTION = ("Noh implosion: a cold ball of gas (rho = 1) falling at unit speed onto the origin, open boundaries, "
+               "gamma = 5/3 (t_end = 0.6)")
+RESOLUTION_HELP = ("particles per unit length (lattice spacing 1/n; default 400 in 1D, 100 in 2D, 24 in 3D; a "
+                   "multiple of glass_tile / (2 radius) for ic=glass)")
+DIMS = (1, 2, 3)
+DEFAULT_N = {1: 400, 2: 100, 3: 24}
+SETTINGS = {"radius": 1.0, "v0": 1.0, "p_background": 1e-6, "ic": "glass", "glass_tile": 0, "r_in": 0.1,
+            "r_out": 0.8}
+DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0}
+GLASS_TILE = {2: 20, 3: 8}
+
+
+def ball_positions(dim: int, n: int, radius: float, ic: str, glass_tile: int) -> np.ndarray:
+    lower, upper = (-radius,) * 3, (radius,) * 3
+    if dim == 1 or ic == "lattice":
+        pos = cubic_lattice(lower, upper, 1.0 / n, dim)
+    elif ic == "glass":
+        tile_n = glass_tile or GLASS_TILE[dim]
+        try:
+            pos = glass.tile(glass.glass(dim, tile_n), tile_n / n, lower, upper, dim)
+        except ValueError:
+            raise UserError(f"noh: 2 radius n / glass_tile = {2 * radius * n / tile_n:g} must be a whole number "
+                            "(or use --set ic=lattice)") from None
+    else:
+        raise UserError(f"noh: ic must be 'glass' or 'lattice', not '{ic}'")
+    r = np.sqrt(np.sum(pos * pos, axis=1))
+    return pos[r < radius]
+
+
+def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
+    s = settings
+    if dim not in DIMS:
+        raise UserError(f"noh runs in 1D, 2D or 3D, not {dim}D")
+    if not (s["radius"] > 0 and s["v0"] > 0 and s["p_background"] > 0):
+        raise UserError("noh: radius, v0 and p_background must be positive")
+    if not 0 <= s["r_in"] < s["r_out"]:
+        raise UserError("noh: need 0 <= r_in < r_out")
+    if n * s["radius"] < 4:
+        raise UserError("noh: --n too small for the radius")
+    pos = ball_positions(dim, n, s["radius"], s["ic"], s["glass_tile"])
+    n_total = len(pos)
+    r = np.sqrt(np.sum(pos * pos, axis=1))
+    vel = np.zeros_like(pos)
+    inside = r > 0
+    vel[inside] = -s["v0"] * pos[inside] / r[inside, None]
+    gamma = parameters.gamma
+    mass = np.full(n_total, (1.0 / n) ** dim)  # rho = 1
+    entropy = np.full(n_total, host_physics(dim).entropy_from_pressure(s["p_background"], 1.0, gamma))
+    n_ngb = neighbour_number(parameters, dim)
+    h0 = np.full(n_total, (n_ngb * mass[0] / kernels.UNIT_BALL_VOLUME[dim]) ** (1.0 / dim))
+    particles = Particles(pos=pos, vel=vel, mass=mass, entropy=entropy, h=h0)
+    domain = Domain(dim=dim, lower=(0.0, 0.0, 0.0), size=(0.0, 0.0, 0.0), periodic=(False, False, False))
+    bin_width = 0.5 / n
+
+    def compare(data: dict, time: float) -> dict:
+        return noh_metrics(data, time, gamma, dim, s, bin_width)
+
+    return Setup(particles=particles, domain=domain, parameters=parameters, t_end=0.6, snap_every=0.1,
+                 compare=compare, info={"n_particles": n_total})
+
+
+def noh_metrics(data: dict, time: float, gamma: float, dim: int, s: dict, bin_width: float) -> dict:
+    if time <= 0:
+        return {}
+    pos, vel, rho = data["pos"][:, :dim], data["vel"][:, :dim], data["rho"]
+    r = np.sqrt(np.sum(pos * pos, axis=1))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        v_r = np.where(r > 0, np.sum(pos * vel, axis=1) / np.where(r > 0, r, 1.0), 0.0)
+    v0 = s["v0"]
+    r_s = float(noh_solution.noh_shock_radius(time, gamma, v0))
+    rho2, _, _ = noh_solution.noh_post_shock(gamma, dim, 1.0, v0)
+    shell = (r > s["r_in"] * r_s) & (r < s["r_out"] * r_s)
+    post = float(np.mean(rho[shell])) if np.any(shell) else float("nan")
+    centres, mean_vr = radial_profile(r, v_r, bin_width, 3.0 * r_s)
+    fast = np.flatnonzero(~(np.abs(mean_vr) < 0.5 * v0))  # NaN (empty bins) count as "not at rest"
+    radius = float("nan")
+    if len(fast) and fast[0] > 0:
+        k = fast[0]
+        a, b = abs(mean_vr[k - 1]), abs(mean_vr[k])
+        radius = float(centres[k - 1] + (0.5 * v0 - a) / (b - a) * (centres[k] - centres[k - 1]))
+    near = r < 1.5 * r_s
+    rho_exact, _, _ = noh_solution.noh_solution(r[near], time, gamma, dim, 1.0, v0)
+    return {
+        "post_shock_density": post, "post_shock_density_exact": float(rho2),
+        "post_shock_density_error": post / rho2 - 1.0,
+        "shock_radius": radius, "shock_radius_exact": r_s, "shock_radius_error": radius / r_s - 1.0,
+        "L1_density_relative": float(np.mean(np.abs(rho[near] - rho_exact) / rho_exact)),
+        "n_metric": int(shell.sum()),
+    }
