@@ -51,6 +51,7 @@ class Parameters:
     courant: float = 0.15  # dt_i = 2 C h_i / v_sig,i (GADGET-2 convention, h = support radius)
     h_tolerance: float = 1e-5  # relative tolerance on the constraint (tighter costs loops, not accuracy)
     max_h_iterations: int = 100
+    h_accept: float = 1e-3  # accept a Newton step |dh|/h below this without re-evaluating (0: always verify)
     cells_per_h: int = 2  # cell edge = largest h / cells_per_h (measured fastest, see the README)
     reduce_block: int = 64  # particles per row of the first reduction level
 
@@ -63,6 +64,8 @@ class Parameters:
             raise UserError(f"alpha must be >= 0 (got {self.alpha})")
         if not 0 < self.courant <= 1:
             raise UserError(f"courant must be in (0, 1] (got {self.courant})")
+        if not 0 <= self.h_accept < 0.1:
+            raise UserError(f"h_accept must be in [0, 0.1) (got {self.h_accept})")
         if not 0 < self.h_tolerance < 0.1:
             raise UserError(f"h_tolerance must be in (0, 0.1) (got {self.h_tolerance})")
         if not (isinstance(self.cells_per_h, int) and 1 <= self.cells_per_h <= 8):
@@ -143,6 +146,7 @@ class Simulation:
         self.params[loops.P_ALPHA] = parameters.alpha
         self.params[loops.P_M_SPH] = n_ngb * float(np.mean(particles.mass))
         self.params[loops.P_H_TOLERANCE] = tolerance
+        self.params[loops.P_H_ACCEPT] = parameters.h_accept
         self.params[loops.P_COURANT] = parameters.courant
         self.params[loops.P_BOX_X:loops.P_BOX_X + 3] = [s if s > 0 else 1.0 for s in domain.size]
         self.iparams = np.zeros(loops.N_IPARAMS, dtype=np.int64)

@@ -34,7 +34,7 @@ def clumpy_particles(dim, n, periodic, seed=1):
 def test_h_iteration_meets_constraint_and_density_is_the_sph_sum(target, dim, periodic):
     n = {1: 300, 2: 600, 3: 1200}[dim]
     particles, domain = clumpy_particles(dim, n, periodic)
-    sim = make_sim(particles, domain, target)
+    sim = make_sim(particles, domain, target, h_accept=0.0)  # every h verified by a neighbour loop
     data = by_id(sim.particles())
     m_sph = DEFAULT_NEIGHBOURS[dim] * particles.mass.mean()
     constraint = UNIT_BALL_VOLUME[dim] * data["h"] ** dim * data["rho"]
@@ -68,9 +68,26 @@ def test_uniform_lattice_density_at_3d_default_shows_the_known_bias(target):
     assert abs(data["rho"].mean() - 1.0 - 4.02e-3) < 1e-4
 
 
+def test_accepted_newton_steps_keep_constraint_and_density(target):
+    """The default h_accept = 1e-3 skips the verification loop after a small Newton step and moves the density
+    along its slope: the constraint still holds to its tolerance and the density stays the SPH sum to that tolerance."""
+    particles, domain = clumpy_particles(3, 1200, True, seed=2)
+    sim = make_sim(particles, domain, target)
+    for _ in range(5):  # steps start from predicted h, where small Newton steps are the rule
+        sim.step(sim.last.dt_next)
+    assert sim.h_loops / (sim.n * 6) < 1.9
+    data = by_id(sim.particles())
+    m_sph = DEFAULT_NEIGHBOURS[3] * particles.mass.mean()
+    constraint = UNIT_BALL_VOLUME[3] * data["h"] ** 3 * data["rho"]
+    assert np.max(np.abs(constraint / m_sph - 1)) < sim.parameters.h_tolerance * 1.0001
+    reference = density(data["pos"], data["mass"], data["h"], domain)
+    # measured 4.7e-6 at most on this clumpy set: the size of the constraint tolerance itself
+    assert np.max(np.abs(data["rho"] / reference - 1)) < sim.parameters.h_tolerance
+
+
 def test_grad_h_factor_matches_finite_difference(target):
     particles, domain = clumpy_particles(3, 800, True, seed=4)
-    data = by_id(make_sim(particles, domain, target).particles())
+    data = by_id(make_sim(particles, domain, target, h_accept=0.0).particles())
     eps = 1e-6
     drho_dh = (density(data["pos"], data["mass"], data["h"] * (1 + eps), domain)
                - density(data["pos"], data["mass"], data["h"] * (1 - eps), domain)) / (2 * eps * data["h"])

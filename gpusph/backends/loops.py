@@ -30,7 +30,8 @@ P_LO_X = 8  # grid origin (x, y, z)
 P_INV_CELL_X = 11  # inverse cell edge (x, y, z)
 P_BOX_X = 14  # periodic length (x, y, z)
 P_H_MAX = 17  # the largest h after the density pass: the force pass searches max(h_i, P_H_MAX)
-N_PARAMS = 18
+P_H_ACCEPT = 18  # relative Newton step below which the h iteration stops without a verification loop
+N_PARAMS = 19
 
 # ---- indices into iparams (ints) ----
 I_N = 0  # number of particles
@@ -426,6 +427,13 @@ def density_pass_item(i, pos, vel_pred, mass, entropy_pred, h, rho, grad_h, pres
         h_new = real(-1.0)
         if slope > real(0.0):
             h_new = h_i - phi / slope
+            if fabs(h_new - h_i) < params[P_H_ACCEPT] * h_i:
+                # a small Newton step: take it without another neighbour loop, with the density moved along
+                # its slope; the constraint then holds to second order in the step (off unless h_accept > 0)
+                rho_i = rho_i + drho_dh * (h_new - h_i)
+                h_i = h_new
+                state = STATUS_OK
+                break
         if h_new <= h_lo or h_new >= h_hi:
             if have_upper == 1:
                 h_new = real(0.5) * (h_lo + h_hi)

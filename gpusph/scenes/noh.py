@@ -40,10 +40,10 @@ from .sedov import neighbour_number, radial_profile
 NAME = "noh"
 DESCRIPTION = ("Noh implosion: a cold ball of gas (rho = 1) falling at unit speed onto the origin, open boundaries, "
                "gamma = 5/3 (t_end = 0.6)")
-RESOLUTION_HELP = ("particles per unit length (lattice spacing 1/n; default 400 in 1D, 100 in 2D, 24 in 3D; a "
+RESOLUTION_HELP = ("particles per unit length (lattice spacing 1/n; default 400 in 1D, 80 in 2D, 24 in 3D; a "
                    "multiple of glass_tile / (2 radius) for ic=glass)")
 DIMS = (1, 2, 3)
-DEFAULT_N = {1: 400, 2: 100, 3: 24}
+DEFAULT_N = {1: 400, 2: 80, 3: 24}
 SETTINGS = {"radius": 1.0, "v0": 1.0, "p_background": 1e-6, "ic": "glass", "glass_tile": 0, "r_in": 0.1,
             "r_out": 0.8}
 DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0}
