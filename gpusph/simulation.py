@@ -28,6 +28,7 @@ from .backends.codegen import INT_ARRAY, REAL_ARRAY, VEC_ARRAY
 from .errors import UserError
 from .grid import Domain, GridPlan, plan_grid
 from .physics import kernels
+from .physics.formulations import FORMULATIONS
 from .physics.host import host_physics
 
 # Arrays that belong to a particle and move with it when particles are reordered by cell.
@@ -43,7 +44,10 @@ class Parameters:
     """Physical and numerical parameters (``--set key=value``)."""
 
     gamma: float = 5.0 / 3.0
+    formulation: str = "entropy"  # entropy | energy | energy-hbar | energy-wbar | geometric (see physics.formulations)
     alpha: float = 1.0  # artificial viscosity
+    conduction: bool = False  # artificial conduction of Price (2008)
+    alpha_u: float = 1.0  # its strength
     viscosity: bool = True
     balsara: bool = False
     kernel: str = "cubic"
@@ -56,6 +60,10 @@ class Parameters:
     reduce_block: int = 64  # particles per row of the first reduction level
 
     def check(self) -> None:
+        if self.formulation not in FORMULATIONS:
+            raise UserError(f"unknown formulation '{self.formulation}' (choose from {', '.join(FORMULATIONS)})")
+        if self.alpha_u < 0:
+            raise UserError(f"alpha_u must be >= 0 (got {self.alpha_u})")
         if self.kernel not in kernels.KERNELS:
             raise UserError(f"unknown kernel '{self.kernel}' (choose from {', '.join(kernels.KERNELS)})")
         if not self.gamma > 1.0:
@@ -137,13 +145,15 @@ class Simulation:
         dim = domain.dim
         self.config = KernelConfig(dim=dim, periodic=tuple(bool(p) for p in domain.periodic),
                                    kernel=parameters.kernel, viscosity=parameters.viscosity,
-                                   balsara=parameters.balsara)
+                                   balsara=parameters.balsara, formulation=parameters.formulation,
+                                   conduction=parameters.conduction)
         self.kernels = self.backend.compile(self.config)
         n_ngb = parameters.n_neighbours or kernels.default_neighbours(parameters.kernel, dim)
         tolerance = parameters.h_tolerance
         self.params = np.zeros(loops.N_PARAMS)
         self.params[loops.P_GAMMA] = parameters.gamma
         self.params[loops.P_ALPHA] = parameters.alpha
+        self.params[loops.P_ALPHA_U] = parameters.alpha_u
         self.params[loops.P_M_SPH] = n_ngb * float(np.mean(particles.mass))
         self.params[loops.P_H_TOLERANCE] = tolerance
         self.params[loops.P_H_ACCEPT] = parameters.h_accept
@@ -180,6 +190,15 @@ class Simulation:
         self.h_max = float(np.max(particles.h))
         self.bbox = (pos.min(axis=0), pos.max(axis=0))
         self._compute_forces()
+        if parameters.formulation != "entropy":
+            # the initial conditions give A; energy formulations evolve u = A rho^(gamma-1)/(gamma-1), taken
+            # with the SPH density of the first pass, so that both start from the same pressures
+            rho = be.to_numpy(self.arrays["rho"]).astype(np.float64)
+            entropy = be.to_numpy(self.arrays["entropy"]).astype(np.float64)
+            u = host_physics(dim).internal_energy_from_entropy(entropy, rho, parameters.gamma)
+            be.copy_into(self.arrays["entropy"], u)
+            be.copy_into(self.arrays["entropy_pred"], u)
+            self._compute_forces()
         self.last = self._reduce(step=0, dt=0.0)
         self.initial = self.last
 
@@ -290,7 +309,7 @@ class Simulation:
     def _force_pass(self) -> None:
         k, a = self.kernels, self.arrays
         with self._phase("force"):
-            k["force_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["h"], a["rho"], a["c_sound"],
+            k["force_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["h"], a["rho"], a["pressure"], a["c_sound"],
                             a["force_factor"], a["balsara"], a["accel"], a["dentropy_dt"], a["dt_local"],
                             a["div_v"], a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
 
@@ -407,5 +426,10 @@ class Simulation:
                 "dentropy_dt", "balsara")}
         out["ids"] = be.to_numpy(a["ids"]).astype(np.int64)
         gamma = self.parameters.gamma
-        out["internal_energy"] = host_physics(self.domain.dim).internal_energy_from_entropy(out["entropy"], out["rho"], gamma)
+        phys = host_physics(self.domain.dim)
+        if self.parameters.formulation == "entropy":
+            out["internal_energy"] = phys.internal_energy_from_entropy(out["entropy"], out["rho"], gamma)
+        else:  # the engine's thermal variable is u: report both u and A = P / rho^gamma
+            out["internal_energy"] = out["entropy"]
+            out["entropy"] = phys.entropy_from_pressure(out["pressure"], out["rho"], gamma)
         return out

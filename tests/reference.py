@@ -53,24 +53,43 @@ def kernel_gradient_table(r, h, dim):
     return CUBIC_SPLINE_NORM[dim] / h ** (dim + 1) * dw
 
 
-def forces(data, domain, gamma, alpha, viscosity=True, balsara=False):
-    """Springel & Hernquist (2002) accelerations and dA/dt with the seed's viscosity, O(N^2)."""
+def forces(data, domain, gamma, alpha, viscosity=True, balsara=False, formulation="entropy", alpha_u=None):
+    """Accelerations and d(thermal)/dt of each formulation of the seed, with its viscosity and (alpha_u) Price
+    (2008) conduction, O(N^2), written from the equations, not from the engine's pair functions."""
     d = pair_separations(data["pos"], domain)
     r = np.linalg.norm(d, axis=-1)
     np.fill_diagonal(r, np.inf)
-    h, rho, m = data["h"], data["rho"], data["mass"]
+    h, rho, m, p = data["h"], data["rho"], data["mass"], data["pressure"]
     dw_i = kernel_gradient_table(r, h[:, None], domain.dim)
     dw_j = kernel_gradient_table(r, h[None, :], domain.dim)
-    factor = data["grad_h"] * data["pressure"] / rho ** 2
-    pair = factor[:, None] * dw_i + factor[None, :] * dw_j
-    c = data["c_sound"]
+    if formulation == "energy-hbar":
+        dw_mean = kernel_gradient_table(r, 0.5 * (h[:, None] + h[None, :]), domain.dim)
+    else:
+        dw_mean = 0.5 * (dw_i + dw_j)
     w = np.sum((data["vel"][:, None, :] - data["vel"][None, :, :]) * d, axis=-1) / r
-    heating = np.zeros(len(m))
+    if formulation in ("entropy", "energy"):
+        factor = data["grad_h"] * p / rho ** 2
+        pair = factor[:, None] * dw_i + factor[None, :] * dw_j
+        du = factor * np.sum(m[None, :] * w * dw_i, axis=1) if formulation == "energy" else 0.0 * rho
+    elif formulation == "geometric":
+        g = np.sqrt(p) / rho
+        pair = 2 * g[:, None] * g[None, :] * dw_mean
+        du = np.sum(m[None, :] * g[:, None] * g[None, :] * w * dw_mean, axis=1)
+    else:
+        q = p / rho ** 2
+        pair = (q[:, None] + q[None, :]) * dw_mean
+        du = 0.5 * np.sum(m[None, :] * (q[:, None] + q[None, :]) * w * dw_mean, axis=1)
+    c = data["c_sound"]
+    rho_mean = 0.5 * (rho[:, None] + rho[None, :])
     if viscosity:
         a_ij = alpha * (0.5 * (data["balsara"][:, None] + data["balsara"][None, :]) if balsara else 1.0)
-        pi = np.where(w < 0, -0.5 * a_ij * (c[:, None] + c[None, :] - 3 * w) * w / (0.5 * (rho[:, None] + rho[None, :])), 0.0)
-        dw_mean = 0.5 * (dw_i + dw_j)
+        pi = np.where(w < 0, -0.5 * a_ij * (c[:, None] + c[None, :] - 3 * w) * w / rho_mean, 0.0)
         pair = pair + pi * dw_mean
-        heating = 0.5 * (gamma - 1) / rho ** (gamma - 1) * np.sum(m[None, :] * pi * w * dw_mean, axis=1)
+        du = du + 0.5 * np.sum(m[None, :] * pi * w * dw_mean, axis=1)
+    if alpha_u is not None:
+        u = p / ((gamma - 1) * rho)
+        v_u = np.sqrt(np.abs(p[:, None] - p[None, :]) / rho_mean)
+        du = du + np.sum(m[None, :] * alpha_u * v_u * (u[:, None] - u[None, :]) / rho_mean * dw_mean, axis=1)
     accel = -np.sum((m[None, :] * pair / r)[..., None] * d, axis=1)
-    return accel, heating
+    rate = (gamma - 1) / rho ** (gamma - 1) * du if formulation == "entropy" else du
+    return accel, rate

@@ -55,9 +55,9 @@ def sound_wave(dim, cells):
     return particles, domain
 
 
-def energy_error(target, dim, cells, courant, t_end=0.2):
+def energy_error(target, dim, cells, courant, t_end=0.2, **parameters):
     particles, domain = sound_wave(dim, cells)
-    sim = make_sim(particles, domain, target, viscosity=False, courant=courant)
+    sim = make_sim(particles, domain, target, viscosity=False, courant=courant, **parameters)
     sim.run(t_end)
     return abs(sim.last.e_tot / sim.initial.e_tot - 1), sim
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import physics
 from ..errors import UserError
-from ..physics import kernels
+from ..physics import formulations, kernels
 from . import codegen, loops
 
 BACKENDS = ("taichi", "warp")
@@ -34,6 +34,8 @@ class KernelConfig:
     kernel: str = "cubic"
     viscosity: bool = True
     balsara: bool = False
+    formulation: str = "entropy"
+    conduction: bool = False
 
     def key(self) -> str:
         return hashlib.sha1(repr(astuple(self)).encode()).hexdigest()[:12]
@@ -65,6 +67,8 @@ def configuration_constants(config: KernelConfig) -> dict[str, Any]:
         "PERIODIC_Z": int(config.periodic[2]),
         "USE_VISCOSITY": bool(config.viscosity),
         "USE_BALSARA": bool(config.balsara and config.viscosity),
+        "USE_CONDUCTION": bool(config.conduction),
+        "FORMULATION": formulations.FORMULATIONS.index(config.formulation),
         "KERNEL_NORM": float(norm[config.dim]),
         "UNIT_BALL_VOLUME_D": float(kernels.UNIT_BALL_VOLUME[config.dim]),
     }

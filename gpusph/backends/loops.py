@@ -31,7 +31,8 @@ P_INV_CELL_X = 11  # inverse cell edge (x, y, z)
 P_BOX_X = 14  # periodic length (x, y, z)
 P_H_MAX = 17  # the largest h after the density pass: the force pass searches max(h_i, P_H_MAX)
 P_H_ACCEPT = 18  # relative Newton step below which the h iteration stops without a verification loop
-N_PARAMS = 19
+P_ALPHA_U = 19  # artificial conduction (Price 2008)
+N_PARAMS = 20
 
 # ---- indices into iparams (ints) ----
 I_N = 0  # number of particles
@@ -442,14 +443,14 @@ def density_pass_item(i, pos, vel_pred, mass, entropy_pred, h, rho, grad_h, pres
         h_i = h_new
     gamma = params[P_GAMMA]
     f_i = grad_h_factor(h_i, rho_i, drho_dh)
-    p_i = pressure_from_entropy(entropy_pred[i], rho_i, gamma)
+    p_i = pressure_from_thermal(entropy_pred[i], rho_i, gamma)
     c_i = sound_speed(p_i, rho_i, gamma)
     h[i] = h_i
     rho[i] = rho_i
     grad_h[i] = f_i
     pressure[i] = p_i
     c_sound[i] = c_i
-    force_factor[i] = pressure_force_factor(f_i, p_i, rho_i)
+    force_factor[i] = particle_force_factor(f_i, p_i, rho_i)
     status[i] = state + STATUS_ITERATION * loops_done
     if static(USE_BALSARA):
         gradients = velocity_gradient_sums(i, h_i, pos, vel_pred, mass, cell_start, cell_end, params, iparams)
@@ -457,10 +458,10 @@ def density_pass_item(i, pos, vel_pred, mass, entropy_pred, h, rho, grad_h, pres
 
 
 # ------------------------------------------------------------------------------------------------ force
-@shared("pos", "vel_pred", "mass", "h", "rho", "c_sound", "force_factor", "balsara", "accel", "dentropy_dt",
-        "dt_local", "div_v", "cell_start", "cell_end", "params", "iparams")
-def force_pass_item(i, pos, vel_pred, mass, h, rho, c_sound, force_factor, balsara, accel, dentropy_dt, dt_local,
-                    div_v, cell_start, cell_end, params, iparams):
+@shared("pos", "vel_pred", "mass", "h", "rho", "pressure", "c_sound", "force_factor", "balsara", "accel",
+        "dentropy_dt", "dt_local", "div_v", "cell_start", "cell_end", "params", "iparams")
+def force_pass_item(i, pos, vel_pred, mass, h, rho, pressure, c_sound, force_factor, balsara, accel, dentropy_dt,
+                    dt_local, div_v, cell_start, cell_end, params, iparams):
     """Pass 2: Springel & Hernquist (2002) accelerations with the seed's viscosity, dA_i/dt and the Courant
     time step, over all j with r_ij < max(h_i, h_j). Every pair term is the same floating-point expression
     seen from i and from j, so the sum of m_i a_i vanishes to round-off. The velocity divergence
@@ -473,6 +474,8 @@ def force_pass_item(i, pos, vel_pred, mass, h, rho, c_sound, force_factor, balsa
     factor_i = force_factor[i]
     balsara_i = balsara[i]
     alpha = params[P_ALPHA]
+    gamma = params[P_GAMMA]
+    p_i = pressure[i]
     acc = vec3(real(0.0), real(0.0), real(0.0))
     heating = real(0.0)
     divergence = real(0.0)
@@ -496,22 +499,32 @@ def force_pass_item(i, pos, vel_pred, mass, h, rho, c_sound, force_factor, balsa
                     r_inv = real(1.0) / r
                     dw_i = gradient_norm_i * kernel_dw(r * h_inv_i)
                     dw_j = kernel_gradient_magnitude(r, h_j)
-                    pair = factor_i * dw_i + force_factor[j] * dw_j
+                    dw_mean = mean_kernel_gradient(r, h_i, h_j, dw_i, dw_j)
+                    factor_j = force_factor[j]
+                    pair = pressure_pair(factor_i, factor_j, dw_i, dw_j, dw_mean)
                     c_j = c_sound[j]
                     w_ij = dot(v_i - vel_pred[j], d) * r_inv
-                    divergence -= mass[j] * w_ij * dw_i
+                    m_j = mass[j]
+                    divergence -= m_j * w_ij * dw_i
                     v_signal_max = fmax(v_signal_max, signal_velocity(c_i, c_j, w_ij))
+                    if static(FORMULATION != ENTROPY):
+                        heating += m_j * w_ij * pressure_heating_pair(factor_i, factor_j, dw_i, dw_mean)
                     if static(USE_VISCOSITY):
                         alpha_ij = alpha
                         if static(USE_BALSARA):
                             alpha_ij = alpha * real(0.5) * (balsara_i + balsara[j])
                         pi_ij = viscous_pi(alpha_ij, c_i, c_j, w_ij, real(0.5) * (rho_i + rho[j]))
-                        dw_mean = real(0.5) * (dw_i + dw_j)
                         pair = pair + pi_ij * dw_mean
-                        heating += mass[j] * pi_ij * w_ij * dw_mean
-                    acc = acc - d * (mass[j] * pair * r_inv)
+                        heating += real(0.5) * m_j * pi_ij * w_ij * dw_mean
+                    if static(USE_CONDUCTION):
+                        rho_j = rho[j]
+                        p_j = pressure[j]
+                        heating += m_j * conduction_pair(params[P_ALPHA_U], p_i / ((gamma - real(1.0)) * rho_i),
+                                                         p_j / ((gamma - real(1.0)) * rho_j), p_i, p_j,
+                                                         real(0.5) * (rho_i + rho_j), dw_mean)
+                    acc = acc - d * (m_j * pair * r_inv)
     accel[i] = acc
-    dentropy_dt[i] = entropy_rate_prefactor(rho_i, params[P_GAMMA]) * heating
+    dentropy_dt[i] = thermal_rate_from_heating(heating, rho_i, gamma)
     dt_local[i] = real(2.0) * params[P_COURANT] * h_i / v_signal_max
     div_v[i] = divergence / rho_i
 
@@ -601,7 +614,7 @@ def reduce_item(b, pos, vel, mass, entropy, rho, h, dt_local, status, partials, 
         m_k = mass[k]
         v_k = vel[k]
         e_kin += real(0.5) * m_k * dot(v_k, v_k)
-        e_int += m_k * internal_energy_from_entropy(entropy[k], rho[k], gamma)
+        e_int += m_k * internal_energy_from_thermal(entropy[k], rho[k], gamma)
         momentum = momentum + v_k * m_k
         mass_sum += m_k
         h_max = fmax(h_max, h[k])
@@ -687,7 +700,7 @@ KERNELS = [
                 ("status", INT_ARRAY)] + _GRID),
     KernelSpec("force_pass", "force_pass_item",
                [("pos", VEC_ARRAY), ("vel_pred", VEC_ARRAY), ("mass", REAL_ARRAY), ("h", REAL_ARRAY),
-                ("rho", REAL_ARRAY), ("c_sound", REAL_ARRAY), ("force_factor", REAL_ARRAY),
+                ("rho", REAL_ARRAY), ("pressure", REAL_ARRAY), ("c_sound", REAL_ARRAY), ("force_factor", REAL_ARRAY),
                 ("balsara", REAL_ARRAY), ("accel", VEC_ARRAY), ("dentropy_dt", REAL_ARRAY),
                 ("dt_local", REAL_ARRAY), ("div_v", REAL_ARRAY)] + _GRID),
     KernelSpec("combine", "combine_item", [("source", REAL_ARRAY), ("target", REAL_ARRAY)]),

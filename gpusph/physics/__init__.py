@@ -1,9 +1,10 @@
 """Pure physics formulas of gpusph (shared source: no loops, no I/O).
 
 ``kernels``: smoothing kernels; ``eos``: ideal-gas equation of state; ``viscosity``: artificial viscosity and
-the Balsara switch; ``conservative``: the Springel & Hernquist (2002) entropy formulation.
+the Balsara switch; ``conservative``: the grad-h terms and the smoothing-length constraint of Springel &
+Hernquist (2002); ``formulations``: the pair terms of every formulation the seed compares, and conduction.
 """
 
-from . import conservative, eos, kernels, viscosity
+from . import conservative, eos, formulations, kernels, viscosity
 
-PHYSICS_MODULES = (kernels, eos, viscosity, conservative)
+PHYSICS_MODULES = (kernels, eos, viscosity, conservative, formulations)

@@ -19,12 +19,6 @@ def grad_h_factor(h, rho, drho_dh):
 
 
 @shared()
-def pressure_force_factor(grad_h, pressure, rho):
-    """f_i P_i / rho_i^2: what particle i contributes to every pair's pressure force."""
-    return grad_h * pressure / (rho * rho)
-
-
-@shared()
 def smoothing_constraint(h, rho, m_sph):
     """The seed's constraint phi_i = V_d h^d rho_i - M_sph (zero at the solution)."""
     h_inv = real(1.0) / h
@@ -36,9 +30,3 @@ def smoothing_constraint_derivative(h, rho, drho_dh):
     """d phi / d h = V_d (d h^(d-1) rho + h^d d rho / d h), >= 0: the Newton-Raphson slope."""
     h_inv = real(1.0) / h
     return real(UNIT_BALL_VOLUME_D) / inverse_h_power(h_inv) * (real(DIM_REAL) * rho * h_inv + drho_dh)
-
-
-@shared()
-def entropy_rate_prefactor(rho, gamma):
-    """1/2 (gamma - 1) / rho^(gamma - 1) of the seed's dA_i/dt."""
-    return real(0.5) * (gamma - real(1.0)) / pow(rho, gamma - real(1.0))

@@ -1,0 +1,57 @@
+"""The formulations of the seed and Price's conduction: pair terms against the equations, conservation."""
+
+import numpy as np
+import pytest
+
+from gpusph.physics.formulations import FORMULATIONS
+
+from helpers import by_id, lattice_box, make_sim
+from reference import forces
+from test_conservation import energy_error, shaken_box
+
+
+@pytest.mark.parametrize("formulation", FORMULATIONS)
+@pytest.mark.parametrize("conduction", [False, True])
+def test_forces_equal_the_equations(target, formulation, conduction):
+    particles, domain = shaken_box(2, 16, seed=5)
+    sim = make_sim(particles, domain, target, formulation=formulation, conduction=conduction, alpha_u=0.7)
+    data = by_id(sim.particles())
+    if formulation != "entropy":
+        data["entropy"] = data["internal_energy"]
+    accel, rate = forces(data, domain, gamma=5.0 / 3.0, alpha=1.0, formulation=formulation,
+                         alpha_u=0.7 if conduction else None)
+    np.testing.assert_allclose(data["accel"], accel, rtol=0, atol=1e-11 * np.abs(accel).max())
+    np.testing.assert_allclose(data["dentropy_dt"], rate, rtol=0, atol=1e-11 * np.abs(rate).max())
+
+
+@pytest.mark.parametrize("formulation", FORMULATIONS)
+def test_momentum_conserved_by_every_formulation(target, formulation):
+    particles, domain = shaken_box(2, 16)
+    sim = make_sim(particles, domain, target, formulation=formulation, conduction=True)
+    scale = np.sum(particles.mass[:, None] * np.abs(particles.vel))
+    p0 = np.sum(particles.mass[:, None] * particles.vel, axis=0)
+    for _ in range(10):
+        diag = sim.step(0.5 * sim.last.dt_next)
+    assert np.max(np.abs(np.array(diag.momentum) - p0)) < 1e-13 * scale
+
+
+def test_energy_formulation_conserves_energy_to_second_order(target):
+    coarse, _ = energy_error(target, 3, 10, 0.3, formulation="energy")
+    fine, _ = energy_error(target, 3, 10, 0.15, formulation="energy")
+    assert fine < 2e-5 and 2.8 < coarse / fine < 5.0
+
+
+def test_conduction_conserves_energy_and_leaves_a_uniform_state_alone(target):
+    particles, domain = lattice_box(2, 16)
+    sim = make_sim(particles, domain, target, formulation="energy", conduction=True, viscosity=False)
+    assert np.abs(by_id(sim.particles())["dentropy_dt"]).max() < 1e-14  # round-off only (u ~ 1, c ~ 1)
+    # conduction only moves energy between particles: on a violently shaken box (shocks everywhere) the
+    # energy error stays the integrator's, as without conduction
+    errors = {}
+    for conduction in (False, True):
+        shaken, domain = shaken_box(2, 16)
+        sim = make_sim(shaken, domain, target, formulation="energy", conduction=conduction, alpha_u=1.0)
+        for _ in range(10):
+            sim.step(0.5 * sim.last.dt_next)
+        errors[conduction] = abs(sim.last.e_tot / sim.initial.e_tot - 1)
+    assert errors[True] < 1.5 * errors[False] + 1e-7, errors
