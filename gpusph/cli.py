@@ -55,12 +55,14 @@ def build_parser() -> argparse.ArgumentParser:
     kinds = bench.add_subparsers(dest="bench", required=True, parser_class=_Parser)
     for name, text in (("throughput", "particle-steps per second of a uniform periodic 3D box"),
                        ("accuracy", "run time against error across resolutions and settings, with a Pareto plot"),
-                       ("compare", "the Sod tube by gpusph and by PySPH on this machine, time at matched error")):
+                       ("compare", "the Sod tube by gpusph and by PySPH on this machine, time at matched error"),
+                       ("formulations", "the seed's Taylor-Sedov comparison: every formulation on one 3D blast"),
+                       ("terms", "force-pass time with and without each optional term")):
         b = kinds.add_parser(name, help=text, description=text)
-        b.add_argument("--backend", default="taichi,warp" if name != "compare" else "warp",
-                       help="comma-separated backends")
+        b.add_argument("--backend", default="taichi,warp" if name not in ("compare", "formulations") else
+                       ("warp" if name == "compare" else "taichi"), help="comma-separated backends")
         b.add_argument("--device", default="cpu", help="comma-separated devices (cpu, cuda)")
-        b.add_argument("--precision", default="f32,f64" if name != "compare" else "f64",
+        b.add_argument("--precision", default="f32,f64" if name in ("throughput", "accuracy") else "f64",
                        help="comma-separated precisions")
         b.add_argument("--out", default="bench-results", help="directory for the JSON, CSV and PNG results")
         if name == "throughput":
@@ -68,6 +70,10 @@ def build_parser() -> argparse.ArgumentParser:
             b.add_argument("--steps", type=int, default=10, help="timed steps per point")
         if name == "accuracy":
             b.add_argument("--quick", action="store_true", help="two resolutions per scene only")
+        if name == "formulations":
+            b.add_argument("--n", type=int, default=24, help="Sedov resolution (particles per unit length)")
+        if name == "terms":
+            b.add_argument("--n", type=int, default=20000, help="particles in the uniform box")
         if name == "compare":
             b.add_argument("--pysph-python", default=None, help="a Python that can import pysph (default: this one)")
             b.add_argument("--n", default="320,640,1280,2560", help="comma-separated resolutions (particles per "
@@ -111,6 +117,24 @@ def _bench(args) -> int:
             ("scene", "scene", ""), ("dim", "dim", "d"), ("n", "n", "d"), ("backend", "backend", ""),
             ("device", "device", ""), ("precision", "precision", ""), ("N_ngb", "n_neighbours", ""),
             ("error", "error", ".3e"), ("metric", "metric", ""), ("wall s", "wall_s", ".2f")]))
+    elif args.bench == "formulations":
+        from .bench.formulations import run_formulations
+
+        records = run_formulations(args.n, 3, backends[0], devices[0], precisions[0])
+        paths = report.write_results(args.out, "formulations", records)
+        print(report.table(records, [("formulation", "formulation", ""), ("energy error", "energy_error", "+.2e"),
+                                     ("shock radius", "shock_radius", ".4f"), ("R(t)", "shock_radius_exact", ".4f"),
+                                     ("radius error", "shock_radius_error", "+.1%"),
+                                     ("peak density", "density_peak", ".2f"), ("L1 density", "L1_density", ".3f"),
+                                     ("wall s", "wall_s", ".1f")]))
+    elif args.bench == "terms":
+        from .bench.formulations import run_terms
+
+        records = run_terms(args.n, backends, devices[0], precisions[0])
+        paths = report.write_results(args.out, "terms", records)
+        print(report.table(records, [("backend", "backend", ""), ("device", "device", ""),
+                                     ("precision", "precision", ""), ("terms", "terms", ""),
+                                     ("N", "n_particles", "d"), ("force pass ms", "force_pass_ms", ".2f")]))
     else:
         from .bench.compare import plot_compare, run_compare
 

@@ -1,0 +1,65 @@
+"""The seed's Taylor-Sedov comparison of formulations, and the cost of each term of the force pass.
+
+``run_formulations``: the same 3D Sedov blast (``gpusph.scenes.sedov``) with every formulation: the total
+energy error at the end and the shock radius against R(t) = beta (E t^2 / rho)^(1/5), beta = 1.15167.
+
+``run_terms``: force-pass time with and without each optional term, on the given backends: the terms that
+are off are not in the compiled code ("skip what a scene doesn't need").
+"""
+
+from __future__ import annotations
+
+import time
+
+from ..physics.formulations import FORMULATIONS
+from ..run import run_scene
+from ..simulation import Parameters, Simulation
+from .throughput import uniform_box
+
+
+def run_formulations(n: int = 24, dim: int = 3, backend: str | None = None, device: str = "cpu",
+                     precision: str = "f64", log=print) -> list[dict]:
+    records = []
+    for formulation in FORMULATIONS:
+        summary = run_scene("sedov", dim=dim, n=n, backend=backend, device=device, precision=precision,
+                            settings=[f"formulation={formulation}"], progress=False)
+        summary.pop("simulation")
+        m = summary["metrics"]
+        record = {"formulation": formulation, "n": n, "n_particles": summary["n_particles"],
+                  "steps": summary["steps"], "energy_error": summary["energy_error"],
+                  "max_energy_error": summary.get("max_energy_error"),
+                  "shock_radius": m.get("shock_radius"), "shock_radius_exact": m.get("shock_radius_exact"),
+                  "shock_radius_error": m.get("shock_radius_error"), "density_peak": m.get("density_peak"),
+                  "L1_density": m.get("L1_density"), "wall_s": summary["loop_s"], "backend": summary["backend"],
+                  "device": device, "precision": precision}
+        records.append(record)
+        log(f"{formulation}: energy error {record['energy_error']:+.2e}, shock radius {record['shock_radius']:.4f} "
+            f"vs {record['shock_radius_exact']:.4f} ({record['shock_radius_error']:+.2%}), peak density "
+            f"{record['density_peak']:.2f}")
+    return records
+
+
+TERMS = [("no viscosity", dict(viscosity=False)), ("viscosity", dict()), ("viscosity + Balsara", dict(balsara=True)),
+         ("viscosity + conduction", dict(conduction=True)), ("energy formulation", dict(formulation="energy")),
+         ("geometric formulation", dict(formulation="geometric"))]
+
+
+def run_terms(n: int = 20000, backends=("taichi", "warp"), device: str = "cpu", precision: str = "f64",
+              repeats: int = 10, log=print) -> list[dict]:
+    records = []
+    for backend in backends:
+        for label, overrides in TERMS:
+            particles, domain = uniform_box(n)
+            sim = Simulation(particles, domain, Parameters(**overrides), backend=backend, device=device,
+                             precision=precision)
+            sim._force_pass()
+            sim.backend.synchronize()
+            start = time.perf_counter()
+            for _ in range(repeats):
+                sim._force_pass()
+            sim.backend.synchronize()
+            seconds = (time.perf_counter() - start) / repeats
+            records.append({"backend": backend, "device": device, "precision": precision, "terms": label,
+                            "n_particles": sim.n, "force_pass_ms": 1e3 * seconds})
+            log(f"{backend}/{device}/{precision} {label}: force pass {1e3 * seconds:.2f} ms")
+    return records
