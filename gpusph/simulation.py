@@ -28,6 +28,7 @@ from .backends.codegen import INT_ARRAY, REAL_ARRAY, VEC_ARRAY
 from .errors import UserError
 from .grid import Domain, GridPlan, plan_grid
 from .physics import kernels
+from .physics.cooling import COOLING_FUNCTIONS
 from .physics.formulations import FORMULATIONS
 from .physics.host import host_physics
 
@@ -48,6 +49,9 @@ class Parameters:
     alpha: float = 1.0  # artificial viscosity
     conduction: bool = False  # artificial conduction of Price (2008)
     alpha_u: float = 1.0  # its strength
+    cooling: str = "none"  # none | floor (du/dt = -(u - cooling_u_floor) / cooling_time, solved exactly)
+    cooling_u_floor: float = 0.0
+    cooling_time: float = 1.0
     viscosity: bool = True
     balsara: bool = False
     kernel: str = "cubic"
@@ -62,6 +66,10 @@ class Parameters:
     def check(self) -> None:
         if self.formulation not in FORMULATIONS:
             raise UserError(f"unknown formulation '{self.formulation}' (choose from {', '.join(FORMULATIONS)})")
+        if self.cooling != "none" and self.cooling not in COOLING_FUNCTIONS:
+            raise UserError(f"unknown cooling '{self.cooling}' (choose from none, {', '.join(COOLING_FUNCTIONS)})")
+        if not self.cooling_time > 0 or self.cooling_u_floor < 0:
+            raise UserError("cooling_time must be > 0 and cooling_u_floor >= 0")
         if self.alpha_u < 0:
             raise UserError(f"alpha_u must be >= 0 (got {self.alpha_u})")
         if self.kernel not in kernels.KERNELS:
@@ -146,7 +154,7 @@ class Simulation:
         self.config = KernelConfig(dim=dim, periodic=tuple(bool(p) for p in domain.periodic),
                                    kernel=parameters.kernel, viscosity=parameters.viscosity,
                                    balsara=parameters.balsara, formulation=parameters.formulation,
-                                   conduction=parameters.conduction)
+                                   conduction=parameters.conduction, cooling=parameters.cooling)
         self.kernels = self.backend.compile(self.config)
         n_ngb = parameters.n_neighbours or kernels.default_neighbours(parameters.kernel, dim)
         tolerance = parameters.h_tolerance
@@ -154,6 +162,8 @@ class Simulation:
         self.params[loops.P_GAMMA] = parameters.gamma
         self.params[loops.P_ALPHA] = parameters.alpha
         self.params[loops.P_ALPHA_U] = parameters.alpha_u
+        self.params[loops.P_COOLING_U_FLOOR] = parameters.cooling_u_floor
+        self.params[loops.P_COOLING_TIME] = parameters.cooling_time
         self.params[loops.P_M_SPH] = n_ngb * float(np.mean(particles.mass))
         self.params[loops.P_H_TOLERANCE] = tolerance
         self.params[loops.P_H_ACCEPT] = parameters.h_accept
@@ -349,14 +359,14 @@ class Simulation:
         with self._phase("integrate"):
             self.backend.copy_into(self.dev_params, self.params)
             k["kick_drift"](self.n, a["pos"], a["vel"], a["vel_pred"], a["accel"], a["entropy"],
-                            a["entropy_pred"], a["dentropy_dt"], a["h"], a["div_v"], self.dev_params)
+                            a["entropy_pred"], a["dentropy_dt"], a["h"], a["div_v"], a["rho"], self.dev_params)
         if not all(self.domain.periodic[:self.domain.dim]):
             with self._phase("host sync"):
                 self._partials_bbox()
         self._compute_forces()
         with self._phase("integrate"):
             k["kick"](self.n, a["vel"], a["vel_pred"], a["accel"], a["entropy"], a["entropy_pred"],
-                      a["dentropy_dt"], self.dev_params)
+                      a["dentropy_dt"], a["rho"], self.dev_params)
         self.time += dt
         self.step_count += 1
         with self._phase("host sync"):

@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import physics
 from ..errors import UserError
-from ..physics import formulations, kernels
+from ..physics import cooling, formulations, kernels
 from . import codegen, loops
 
 BACKENDS = ("taichi", "warp")
@@ -36,6 +36,7 @@ class KernelConfig:
     balsara: bool = False
     formulation: str = "entropy"
     conduction: bool = False
+    cooling: str = "none"
 
     def key(self) -> str:
         return hashlib.sha1(repr(astuple(self)).encode()).hexdigest()[:12]
@@ -68,6 +69,7 @@ def configuration_constants(config: KernelConfig) -> dict[str, Any]:
         "USE_VISCOSITY": bool(config.viscosity),
         "USE_BALSARA": bool(config.balsara and config.viscosity),
         "USE_CONDUCTION": bool(config.conduction),
+        "USE_COOLING": config.cooling != "none",
         "FORMULATION": formulations.FORMULATIONS.index(config.formulation),
         "KERNEL_NORM": float(norm[config.dim]),
         "UNIT_BALL_VOLUME_D": float(kernels.UNIT_BALL_VOLUME[config.dim]),
@@ -143,6 +145,7 @@ class Backend:
             namespace.update(constants)
             for f in codegen.shared_functions(SHARED_MODULES):
                 namespace[f.__name__] = self.device_function(f, namespace)
+            namespace["cooling_function"] = namespace[cooling.COOLING_FUNCTIONS.get(config.cooling, "cool_to_floor")]
             w_name, dw_name, _ = KERNEL_SHAPES[config.kernel]
             namespace["kernel_w"] = namespace[w_name]
             namespace["kernel_dw"] = namespace[dw_name]

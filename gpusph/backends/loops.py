@@ -32,7 +32,9 @@ P_BOX_X = 14  # periodic length (x, y, z)
 P_H_MAX = 17  # the largest h after the density pass: the force pass searches max(h_i, P_H_MAX)
 P_H_ACCEPT = 18  # relative Newton step below which the h iteration stops without a verification loop
 P_ALPHA_U = 19  # artificial conduction (Price 2008)
-N_PARAMS = 20
+P_COOLING_U_FLOOR = 20  # cooling: the internal energy floor and the cooling time (``cool_to_floor``)
+P_COOLING_TIME = 21
+N_PARAMS = 22
 
 # ---- indices into iparams (ints) ----
 I_N = 0  # number of particles
@@ -557,8 +559,8 @@ def neighbour_count_item(i, pos, h, counts, cell_start, cell_end, params, iparam
 
 
 # ------------------------------------------------------------------------------------------------ integrator
-@shared("pos", "vel", "vel_pred", "accel", "entropy", "entropy_pred", "dentropy_dt", "h", "div_v", "params")
-def kick_drift_item(i, pos, vel, vel_pred, accel, entropy, entropy_pred, dentropy_dt, h, div_v, params):
+@shared("pos", "vel", "vel_pred", "accel", "entropy", "entropy_pred", "dentropy_dt", "h", "div_v", "rho", "params")
+def kick_drift_item(i, pos, vel, vel_pred, accel, entropy, entropy_pred, dentropy_dt, h, div_v, rho, params):
     """Leapfrog (KDK): half kick, full drift, and the predicted v, A at the end of the step that the passes
     use (as GADGET-2 predicts them with the old accelerations). The first guess of the h iteration follows
     the constraint h^d rho = const along the flow: dh/dt = h div v / d (GADGET-2 does the same)."""
@@ -568,21 +570,22 @@ def kick_drift_item(i, pos, vel, vel_pred, accel, entropy, entropy_pred, dentrop
     a_i = accel[i]
     v_half = vel[i] + a_i * half
     vel[i] = v_half
-    entropy_half = entropy[i] + dentropy_dt[i] * half
+    rho_i = rho[i]
+    entropy_half = cooled_thermal(entropy[i] + dentropy_dt[i] * half, rho_i, half, params)
     entropy[i] = entropy_half
     pos[i] = wrap_position(pos[i] + v_half * params[P_DT], params)
     vel_pred[i] = v_half + a_i * half
-    entropy_pred[i] = entropy_half + dentropy_dt[i] * half
+    entropy_pred[i] = cooled_thermal(entropy_half + dentropy_dt[i] * half, rho_i, half, params)
 
 
-@shared("vel", "vel_pred", "accel", "entropy", "entropy_pred", "dentropy_dt", "params")
-def kick_item(i, vel, vel_pred, accel, entropy, entropy_pred, dentropy_dt, params):
+@shared("vel", "vel_pred", "accel", "entropy", "entropy_pred", "dentropy_dt", "rho", "params")
+def kick_item(i, vel, vel_pred, accel, entropy, entropy_pred, dentropy_dt, rho, params):
     """Leapfrog (KDK): closing half kick with the new forces; the state is synchronised afterwards."""
     half = params[P_HALF_DT]
     v_new = vel[i] + accel[i] * half
     vel[i] = v_new
     vel_pred[i] = v_new
-    entropy_new = entropy[i] + dentropy_dt[i] * half
+    entropy_new = cooled_thermal(entropy[i] + dentropy_dt[i] * half, rho[i], half, params)
     entropy[i] = entropy_new
     entropy_pred[i] = entropy_new
 
@@ -707,8 +710,8 @@ KERNELS = [
     KernelSpec("neighbour_count", "neighbour_count_item",
                [("pos", VEC_ARRAY), ("h", REAL_ARRAY), ("counts", INT_ARRAY)] + _GRID),
     KernelSpec("kick_drift", "kick_drift_item", _PARTICLE_STATE + [("h", REAL_ARRAY), ("div_v", REAL_ARRAY),
-                                                                   ("params", REAL_ARRAY)]),
-    KernelSpec("kick", "kick_item", _PARTICLE_STATE[1:] + [("params", REAL_ARRAY)]),
+                                                                   ("rho", REAL_ARRAY), ("params", REAL_ARRAY)]),
+    KernelSpec("kick", "kick_item", _PARTICLE_STATE[1:] + [("rho", REAL_ARRAY), ("params", REAL_ARRAY)]),
     KernelSpec("reduce", "reduce_item",
                [("pos", VEC_ARRAY), ("vel", VEC_ARRAY), ("mass", REAL_ARRAY), ("entropy", REAL_ARRAY),
                 ("rho", REAL_ARRAY), ("h", REAL_ARRAY), ("dt_local", REAL_ARRAY), ("status", INT_ARRAY),

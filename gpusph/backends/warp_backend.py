@@ -47,7 +47,7 @@ class WarpBackend(Backend):
             return wp.atomic_add(array, index, 1)
 
         return {
-            "real": self.real, "vec3": self.vec, "vec2i": wp.vec2i, "to_int": wp.int32, "sqrt": wp.sqrt, "pow": wp.pow,
+            "real": self.real, "vec3": self.vec, "vec2i": wp.vec2i, "to_int": wp.int32, "sqrt": wp.sqrt, "pow": wp.pow, "exp": wp.exp,
             "floor": wp.floor, "fabs": wp.abs, "fmin": wp.min, "fmax": wp.max, "dot": wp.dot,
             "cross": wp.cross, "static": wp.static, "atomic_inc": atomic_inc, "wp": wp,
             "A_real": wp.array(dtype=self.real), "A_vec": wp.array(dtype=self.vec),

@@ -2,9 +2,10 @@
 
 ``kernels``: smoothing kernels; ``eos``: ideal-gas equation of state; ``viscosity``: artificial viscosity and
 the Balsara switch; ``conservative``: the grad-h terms and the smoothing-length constraint of Springel &
-Hernquist (2002); ``formulations``: the pair terms of every formulation the seed compares, and conduction.
+Hernquist (2002); ``formulations``: the pair terms of every formulation the seed compares, and conduction;
+``cooling``: pluggable cooling functions.
 """
 
-from . import conservative, eos, formulations, kernels, viscosity
+from . import conservative, cooling, eos, formulations, kernels, viscosity
 
-PHYSICS_MODULES = (kernels, eos, viscosity, conservative, formulations)
+PHYSICS_MODULES = (kernels, eos, viscosity, conservative, formulations, cooling)

@@ -21,7 +21,7 @@ def host_physics(dim: int = 3, kernel: str = "cubic") -> types.SimpleNamespace:
 
     w_name, dw_name, norm = KERNEL_SHAPES[kernel]
     binds = {
-        "real": np.float64, "to_int": np.int32, "sqrt": np.sqrt, "pow": np.power, "floor": np.floor,
+        "real": np.float64, "to_int": np.int32, "sqrt": np.sqrt, "pow": np.power, "exp": np.exp, "floor": np.floor,
         "fabs": np.abs, "fmin": np.minimum, "fmax": np.maximum, "static": bool,
         "dot": lambda a, b: np.sum(np.asarray(a) * np.asarray(b), axis=-1), "cross": np.cross,
         "DIM": dim, "DIM_REAL": float(dim), "KERNEL_NORM": float(norm[dim]),
