@@ -29,6 +29,7 @@ from .errors import UserError
 from .grid import Domain, GridPlan, plan_grid
 from .physics import kernels
 from .physics.cooling import COOLING_FUNCTIONS
+from .physics.viscosity import VISCOSITY_SWITCHES
 from .physics.formulations import FORMULATIONS
 from .physics.host import host_physics
 
@@ -46,7 +47,11 @@ class Parameters:
 
     gamma: float = 5.0 / 3.0
     formulation: str = "entropy"  # entropy | energy | energy-hbar | energy-wbar | geometric (see physics.formulations)
-    alpha: float = 1.0  # artificial viscosity
+    alpha: float = 1.0  # artificial viscosity (with a switch: each particle's starting value)
+    viscosity_switch: str = "constant"  # constant | morris-monaghan (time-dependent alpha, 1997)
+    alpha_min: float = 0.1
+    alpha_max: float = 2.0
+    alpha_decay: float = 0.2  # l of tau = h / (l c), h the support radius
     conduction: bool = False  # artificial conduction of Price (2008)
     alpha_u: float = 1.0  # its strength
     cooling: str = "none"  # none | floor (du/dt = -(u - cooling_u_floor) / cooling_time, solved exactly)
@@ -70,6 +75,11 @@ class Parameters:
             raise UserError(f"unknown cooling '{self.cooling}' (choose from none, {', '.join(COOLING_FUNCTIONS)})")
         if not self.cooling_time > 0 or self.cooling_u_floor < 0:
             raise UserError("cooling_time must be > 0 and cooling_u_floor >= 0")
+        if self.viscosity_switch not in VISCOSITY_SWITCHES:
+            raise UserError(f"unknown viscosity_switch '{self.viscosity_switch}' "
+                            f"(choose from {', '.join(VISCOSITY_SWITCHES)})")
+        if not 0 <= self.alpha_min <= self.alpha_max or not self.alpha_decay > 0:
+            raise UserError("need 0 <= alpha_min <= alpha_max and alpha_decay > 0")
         if self.alpha_u < 0:
             raise UserError(f"alpha_u must be >= 0 (got {self.alpha_u})")
         if self.kernel not in kernels.KERNELS:
@@ -154,7 +164,8 @@ class Simulation:
         self.config = KernelConfig(dim=dim, periodic=tuple(bool(p) for p in domain.periodic),
                                    kernel=parameters.kernel, viscosity=parameters.viscosity,
                                    balsara=parameters.balsara, formulation=parameters.formulation,
-                                   conduction=parameters.conduction, cooling=parameters.cooling)
+                                   conduction=parameters.conduction, cooling=parameters.cooling,
+                                   alpha_switch=parameters.viscosity_switch != "constant")
         self.kernels = self.backend.compile(self.config)
         n_ngb = parameters.n_neighbours or kernels.default_neighbours(parameters.kernel, dim)
         tolerance = parameters.h_tolerance
@@ -164,6 +175,9 @@ class Simulation:
         self.params[loops.P_ALPHA_U] = parameters.alpha_u
         self.params[loops.P_COOLING_U_FLOOR] = parameters.cooling_u_floor
         self.params[loops.P_COOLING_TIME] = parameters.cooling_time
+        self.params[loops.P_ALPHA_MIN] = parameters.alpha_min
+        self.params[loops.P_ALPHA_MAX] = parameters.alpha_max
+        self.params[loops.P_ALPHA_DECAY] = parameters.alpha_decay
         self.params[loops.P_M_SPH] = n_ngb * float(np.mean(particles.mass))
         self.params[loops.P_H_TOLERANCE] = tolerance
         self.params[loops.P_H_ACCEPT] = parameters.h_accept
@@ -180,7 +194,7 @@ class Simulation:
         self._check_inside(pos)
         host = {"pos": pos, "vel": particles.vel, "vel_pred": particles.vel, "mass": particles.mass,
                 "entropy": particles.entropy, "entropy_pred": particles.entropy, "h": particles.h,
-                "ids": particles.ids}
+                "ids": particles.ids, "alpha_visc": np.full(self.n, parameters.alpha)}
         self.arrays = {name: be.from_numpy(kind, host[name]) for name, kind in _CARRIED.items()}
         self.spare = {name: be.array(kind, self.n) for name, kind in _CARRIED.items()}
         self.arrays.update({name: be.array(kind, self.n) for name, kind in _DERIVED.items()})
@@ -320,7 +334,8 @@ class Simulation:
         k, a = self.kernels, self.arrays
         with self._phase("force"):
             k["force_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["h"], a["rho"], a["pressure"], a["c_sound"],
-                            a["force_factor"], a["balsara"], a["accel"], a["dentropy_dt"], a["dt_local"],
+                            a["force_factor"], a["balsara"], a["alpha_visc"], a["accel"], a["dentropy_dt"],
+                            a["dt_local"],
                             a["div_v"], a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
 
     def _compute_forces(self) -> None:
@@ -367,6 +382,8 @@ class Simulation:
         with self._phase("integrate"):
             k["kick"](self.n, a["vel"], a["vel_pred"], a["accel"], a["entropy"], a["entropy_pred"],
                       a["dentropy_dt"], a["rho"], self.dev_params)
+            if self.config.alpha_switch:
+                k["alpha_switch"](self.n, a["alpha_visc"], a["div_v"], a["h"], a["c_sound"], self.dev_params)
         self.time += dt
         self.step_count += 1
         with self._phase("host sync"):
@@ -433,7 +450,7 @@ class Simulation:
         be, a = self.backend, self.arrays
         out = {name: be.to_numpy(a[name]).astype(np.float64) for name in
                ("pos", "vel", "mass", "entropy", "h", "rho", "pressure", "grad_h", "c_sound", "accel",
-                "dentropy_dt", "balsara")}
+                "dentropy_dt", "balsara", "alpha_visc")}
         out["ids"] = be.to_numpy(a["ids"]).astype(np.int64)
         gamma = self.parameters.gamma
         phys = host_physics(self.domain.dim)

@@ -34,7 +34,10 @@ P_H_ACCEPT = 18  # relative Newton step below which the h iteration stops withou
 P_ALPHA_U = 19  # artificial conduction (Price 2008)
 P_COOLING_U_FLOOR = 20  # cooling: the internal energy floor and the cooling time (``cool_to_floor``)
 P_COOLING_TIME = 21
-N_PARAMS = 22
+P_ALPHA_MIN = 22  # time-dependent viscosity (Morris & Monaghan 1997)
+P_ALPHA_MAX = 23
+P_ALPHA_DECAY = 24
+N_PARAMS = 25
 
 # ---- indices into iparams (ints) ----
 I_N = 0  # number of particles
@@ -327,10 +330,11 @@ def sort_cell_item(c, cell_start, cell_end, order):
         order[m + 1] = key
 
 
-@shared("order", "pos", "vel", "vel_pred", "mass", "entropy", "entropy_pred", "h", "ids", "pos_out", "vel_out",
-        "vel_pred_out", "mass_out", "entropy_out", "entropy_pred_out", "h_out", "ids_out")
-def reorder_item(k, order, pos, vel, vel_pred, mass, entropy, entropy_pred, h, ids, pos_out, vel_out, vel_pred_out,
-                 mass_out, entropy_out, entropy_pred_out, h_out, ids_out):
+@shared("order", "pos", "vel", "vel_pred", "mass", "entropy", "entropy_pred", "h", "ids", "alpha_visc", "pos_out",
+        "vel_out", "vel_pred_out", "mass_out", "entropy_out", "entropy_pred_out", "h_out", "ids_out",
+        "alpha_visc_out")
+def reorder_item(k, order, pos, vel, vel_pred, mass, entropy, entropy_pred, h, ids, alpha_visc, pos_out, vel_out,
+                 vel_pred_out, mass_out, entropy_out, entropy_pred_out, h_out, ids_out, alpha_visc_out):
     """Physical reordering by cell, all carried arrays in one pass: the k-th particle of the new order is the
     order[k]-th of the old (neighbours then sit next to each other in memory)."""
     old = order[k]
@@ -342,6 +346,7 @@ def reorder_item(k, order, pos, vel, vel_pred, mass, entropy, entropy_pred, h, i
     entropy_pred_out[k] = entropy_pred[old]
     h_out[k] = h[old]
     ids_out[k] = ids[old]
+    alpha_visc_out[k] = alpha_visc[old]
 
 
 # ------------------------------------------------------------------------------------------------ density
@@ -460,10 +465,10 @@ def density_pass_item(i, pos, vel_pred, mass, entropy_pred, h, rho, grad_h, pres
 
 
 # ------------------------------------------------------------------------------------------------ force
-@shared("pos", "vel_pred", "mass", "h", "rho", "pressure", "c_sound", "force_factor", "balsara", "accel",
-        "dentropy_dt", "dt_local", "div_v", "cell_start", "cell_end", "params", "iparams")
-def force_pass_item(i, pos, vel_pred, mass, h, rho, pressure, c_sound, force_factor, balsara, accel, dentropy_dt,
-                    dt_local, div_v, cell_start, cell_end, params, iparams):
+@shared("pos", "vel_pred", "mass", "h", "rho", "pressure", "c_sound", "force_factor", "balsara", "alpha_visc",
+        "accel", "dentropy_dt", "dt_local", "div_v", "cell_start", "cell_end", "params", "iparams")
+def force_pass_item(i, pos, vel_pred, mass, h, rho, pressure, c_sound, force_factor, balsara, alpha_visc, accel,
+                    dentropy_dt, dt_local, div_v, cell_start, cell_end, params, iparams):
     """Pass 2: Springel & Hernquist (2002) accelerations with the seed's viscosity, dA_i/dt and the Courant
     time step, over all j with r_ij < max(h_i, h_j). Every pair term is the same floating-point expression
     seen from i and from j, so the sum of m_i a_i vanishes to round-off. The velocity divergence
@@ -476,6 +481,9 @@ def force_pass_item(i, pos, vel_pred, mass, h, rho, pressure, c_sound, force_fac
     factor_i = force_factor[i]
     balsara_i = balsara[i]
     alpha = params[P_ALPHA]
+    alpha_visc_i = real(0.0)
+    if static(USE_ALPHA_SWITCH):
+        alpha_visc_i = alpha_visc[i]
     gamma = params[P_GAMMA]
     p_i = pressure[i]
     acc = vec3(real(0.0), real(0.0), real(0.0))
@@ -513,8 +521,10 @@ def force_pass_item(i, pos, vel_pred, mass, h, rho, pressure, c_sound, force_fac
                         heating += m_j * w_ij * pressure_heating_pair(factor_i, factor_j, dw_i, dw_mean)
                     if static(USE_VISCOSITY):
                         alpha_ij = alpha
+                        if static(USE_ALPHA_SWITCH):
+                            alpha_ij = real(0.5) * (alpha_visc_i + alpha_visc[j])
                         if static(USE_BALSARA):
-                            alpha_ij = alpha * real(0.5) * (balsara_i + balsara[j])
+                            alpha_ij = alpha_ij * real(0.5) * (balsara_i + balsara[j])
                         pi_ij = viscous_pi(alpha_ij, c_i, c_j, w_ij, real(0.5) * (rho_i + rho[j]))
                         pair = pair + pi_ij * dw_mean
                         heating += real(0.5) * m_j * pi_ij * w_ij * dw_mean
@@ -588,6 +598,12 @@ def kick_item(i, vel, vel_pred, accel, entropy, entropy_pred, dentropy_dt, rho, 
     entropy_new = cooled_thermal(entropy[i] + dentropy_dt[i] * half, rho[i], half, params)
     entropy[i] = entropy_new
     entropy_pred[i] = entropy_new
+
+
+@shared("alpha_visc", "div_v", "h", "c_sound", "params")
+def alpha_switch_item(i, alpha_visc, div_v, h, c_sound, params):
+    """Advance each particle's viscosity coefficient over the step (Morris & Monaghan 1997)."""
+    alpha_visc[i] = switched_alpha(alpha_visc[i], div_v[i], h[i], c_sound[i], params[P_DT], params)
 
 
 # ------------------------------------------------------------------------------------------------ reductions
@@ -674,7 +690,8 @@ def combine_item(b, source, target):
 # ------------------------------------------------------------------------------------------------ kernels
 # the arrays that belong to a particle and move with it when particles are reordered by cell
 CARRIED = [("pos", VEC_ARRAY), ("vel", VEC_ARRAY), ("vel_pred", VEC_ARRAY), ("mass", REAL_ARRAY),
-           ("entropy", REAL_ARRAY), ("entropy_pred", REAL_ARRAY), ("h", REAL_ARRAY), ("ids", INT_ARRAY)]
+           ("entropy", REAL_ARRAY), ("entropy_pred", REAL_ARRAY), ("h", REAL_ARRAY), ("ids", INT_ARRAY),
+           ("alpha_visc", REAL_ARRAY)]
 _PARTICLE_STATE = [("pos", VEC_ARRAY), ("vel", VEC_ARRAY), ("vel_pred", VEC_ARRAY), ("accel", VEC_ARRAY),
                    ("entropy", REAL_ARRAY), ("entropy_pred", REAL_ARRAY), ("dentropy_dt", REAL_ARRAY)]
 _GRID = [("cell_start", INT_ARRAY), ("cell_end", INT_ARRAY), ("params", REAL_ARRAY), ("iparams", INT_ARRAY)]
@@ -704,13 +721,16 @@ KERNELS = [
     KernelSpec("force_pass", "force_pass_item",
                [("pos", VEC_ARRAY), ("vel_pred", VEC_ARRAY), ("mass", REAL_ARRAY), ("h", REAL_ARRAY),
                 ("rho", REAL_ARRAY), ("pressure", REAL_ARRAY), ("c_sound", REAL_ARRAY), ("force_factor", REAL_ARRAY),
-                ("balsara", REAL_ARRAY), ("accel", VEC_ARRAY), ("dentropy_dt", REAL_ARRAY),
+                ("balsara", REAL_ARRAY), ("alpha_visc", REAL_ARRAY), ("accel", VEC_ARRAY), ("dentropy_dt", REAL_ARRAY),
                 ("dt_local", REAL_ARRAY), ("div_v", REAL_ARRAY)] + _GRID),
     KernelSpec("combine", "combine_item", [("source", REAL_ARRAY), ("target", REAL_ARRAY)]),
     KernelSpec("neighbour_count", "neighbour_count_item",
                [("pos", VEC_ARRAY), ("h", REAL_ARRAY), ("counts", INT_ARRAY)] + _GRID),
     KernelSpec("kick_drift", "kick_drift_item", _PARTICLE_STATE + [("h", REAL_ARRAY), ("div_v", REAL_ARRAY),
                                                                    ("rho", REAL_ARRAY), ("params", REAL_ARRAY)]),
+    KernelSpec("alpha_switch", "alpha_switch_item", [("alpha_visc", REAL_ARRAY), ("div_v", REAL_ARRAY),
+                                                     ("h", REAL_ARRAY), ("c_sound", REAL_ARRAY),
+                                                     ("params", REAL_ARRAY)]),
     KernelSpec("kick", "kick_item", _PARTICLE_STATE[1:] + [("rho", REAL_ARRAY), ("params", REAL_ARRAY)]),
     KernelSpec("reduce", "reduce_item",
                [("pos", VEC_ARRAY), ("vel", VEC_ARRAY), ("mass", REAL_ARRAY), ("entropy", REAL_ARRAY),

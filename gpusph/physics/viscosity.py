@@ -9,6 +9,8 @@ dA_i/dt = 1/2 (gamma - 1) / rho_i^(gamma - 1) sum_j m_j Pi_ij v_ij . grad_i W_ba
 
 from ..backends.codegen import shared
 
+VISCOSITY_SWITCHES = ("constant", "morris-monaghan")
+
 BALSARA_EPSILON = 1.0e-4  # the 1e-4 c / h of Balsara (1995) that keeps the switch finite
 
 
@@ -32,3 +34,19 @@ def balsara_switch(div_v, curl_v, c, h):
     """f = |div v| / (|div v| + |curl v| + 1e-4 c / h) (Balsara 1995), suppresses viscosity in shear flows."""
     abs_div = fabs(div_v)
     return abs_div / (abs_div + curl_v + real(BALSARA_EPSILON) * c / h)
+
+
+@shared("params")
+def switched_alpha(alpha, div_v, h, c, dt, params):
+    """Time-dependent viscosity of Morris & Monaghan (1997): d alpha/dt = -(alpha - alpha_min)/tau + S with
+    tau = h / (l c) (h the support radius, l = P_ALPHA_DECAY) and the shock source S = max(-div v, 0)
+    (alpha_max - alpha). Over one step the rates are constant, so the ODE is solved exactly: alpha relaxes to
+    alpha_eq = (alpha_min / tau + S' alpha_max) / (1 / tau + S') with rate 1/tau + S', S' = max(-div v, 0);
+    it stays within [alpha_min, alpha_max] at any time step."""
+    alpha_min = params[P_ALPHA_MIN]
+    alpha_max = params[P_ALPHA_MAX]
+    inv_tau = params[P_ALPHA_DECAY] * c / h
+    source = fmax(-div_v, real(0.0))
+    rate = inv_tau + source
+    alpha_eq = (alpha_min * inv_tau + source * alpha_max) / rate
+    return alpha_eq + (alpha - alpha_eq) * exp(-rate * dt)
