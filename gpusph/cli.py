@@ -12,7 +12,7 @@ import sys
 
 from . import __version__
 from .backends import BACKENDS, DEVICES, PRECISIONS
-from .errors import UserError
+from .errors import SimulationError, UserError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -71,7 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
         if name == "accuracy":
             b.add_argument("--quick", action="store_true", help="two resolutions per scene only")
         if name == "formulations":
-            b.add_argument("--n", type=int, default=24, help="Sedov resolution (particles per unit length)")
+            b.add_argument("--n", type=int, default=32, help="Sedov resolution (particles per unit length)")
         if name == "terms":
             b.add_argument("--n", type=int, default=20000, help="particles in the uniform box")
         if name == "compare":
@@ -115,14 +115,15 @@ def _bench(args) -> int:
         paths += (plot_accuracy(records, f"{args.out}/accuracy.png"),)
         print(report.table(best_settings(records), [
             ("scene", "scene", ""), ("dim", "dim", "d"), ("n", "n", "d"), ("backend", "backend", ""),
-            ("device", "device", ""), ("precision", "precision", ""), ("N_ngb", "n_neighbours", ""),
+            ("device", "device", ""), ("precision", "precision", ""), ("variant", "variant", ""),
             ("error", "error", ".3e"), ("metric", "metric", ""), ("wall s", "wall_s", ".2f")]))
     elif args.bench == "formulations":
         from .bench.formulations import run_formulations
 
         records = run_formulations(args.n, 3, backends[0], devices[0], precisions[0])
         paths = report.write_results(args.out, "formulations", records)
-        print(report.table(records, [("formulation", "formulation", ""), ("energy error", "energy_error", "+.2e"),
+        print(report.table(records, [("formulation", "formulation", ""), ("failed", "failed", ""),
+                                     ("energy error", "energy_error", "+.2e"),
                                      ("shock radius", "shock_radius", ".4f"), ("R(t)", "shock_radius_exact", ".4f"),
                                      ("radius error", "shock_radius_error", "+.1%"),
                                      ("peak density", "density_peak", ".2f"), ("L1 density", "L1_density", ".3f"),
@@ -211,6 +212,9 @@ def main(argv=None) -> int:
     except UserError as exc:
         sys.stderr.write(f"gpusph: error: {exc}\n")
         return 2
+    except SimulationError as exc:
+        sys.stderr.write(f"gpusph: the run stopped: {exc}\n")
+        return 1
     except KeyboardInterrupt:
         sys.stderr.write("gpusph: interrupted\n")
         return 130

@@ -3,3 +3,8 @@
 
 class UserError(Exception):
     """Bad input or an impossible request (unknown scene, no CUDA device, ...)."""
+
+
+class SimulationError(RuntimeError):
+    """A run that cannot go on (negative pressure, an h iteration that does not converge, a broken time
+    step): the CLI prints it as one line and exits with status 1."""

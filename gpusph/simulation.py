@@ -25,7 +25,7 @@ from . import backends as backends_pkg
 from .backends import loops
 from .backends.base import Backend, KernelConfig
 from .backends.codegen import INT_ARRAY, REAL_ARRAY, VEC_ARRAY
-from .errors import UserError
+from .errors import SimulationError, UserError
 from .grid import Domain, GridPlan, plan_grid
 from .physics import kernels
 from .physics.cooling import COOLING_FUNCTIONS
@@ -321,8 +321,12 @@ class Simulation:
             red = self._partials()
             self.h_loops += float(red[:, loops.R_H_LOOPS].sum())
             if red[:, loops.R_NOT_CONVERGED].sum() > 0:
-                raise RuntimeError(f"h iteration did not converge for {int(red[:, loops.R_NOT_CONVERGED].sum())}"
+                raise SimulationError(f"h iteration did not converge for {int(red[:, loops.R_NOT_CONVERGED].sum())}"
                                    " particles (raise max_h_iterations or loosen h_tolerance)")
+            if red[:, loops.R_BAD_PRESSURE].sum() > 0:
+                raise SimulationError(f"the pressure of {int(red[:, loops.R_BAD_PRESSURE].sum())} particles is not "
+                                   f"positive at t = {self.time:.6g}: their thermal energy went negative (a "
+                                   "non-conservative formulation at a hot/cold contact, or a time step too long)")
             if red[:, loops.R_GRID_TOO_SMALL].sum() > 0:
                 raise UserError("a smoothing length reached half the periodic box: the box is too small for "
                                 "the resolution (use more particles across it, or fewer neighbours)")
@@ -408,7 +412,7 @@ class Simulation:
                     return self.last
                 dt_cfl = self.last.dt_next
                 if not (dt_cfl > 0 and math.isfinite(dt_cfl)):
-                    raise RuntimeError(f"invalid time step {dt_cfl} at t = {self.time}")
+                    raise SimulationError(f"invalid time step {dt_cfl} at t = {self.time}")
                 remaining = stop - self.time
                 n_steps = max(1, math.ceil(remaining / dt_cfl * (1 - 1e-12)))
                 dt = remaining / n_steps

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from gpusph.physics.formulations import FORMULATIONS
+from gpusph.run import run_scene
 
 from helpers import by_id, lattice_box, make_sim
 from reference import forces
@@ -55,3 +56,20 @@ def test_conduction_conserves_energy_and_leaves_a_uniform_state_alone(target):
             sim.step(0.5 * sim.last.dt_next)
         errors[conduction] = abs(sim.last.e_tot / sim.initial.e_tot - 1)
     assert errors[True] < 1.5 * errors[False] + 1e-7, errors
+
+
+@pytest.mark.parametrize("formulation", ["energy", "entropy"])
+def test_conduction_removes_the_pressure_blip_of_a_contact(target, formulation):
+    """A contact in pressure equilibrium (rho 1 | 4, P = 1, 1D): SPH's smoothed density makes a pressure
+    blip at the contact; Price's conduction removes it (measured at t = 0.3, n = 200: max |P - 1| = 0.54
+    without, 0.05 with, for both thermal variables), and energy stays conserved."""
+    backend, device = target
+    blips = {}
+    for conduction in (False, True):
+        summary = run_scene("sod", dim=1, n=200, backend=backend, device=device, progress=False, t_end=0.3,
+                            settings=["rho_r=4.0", "p_r=1.0", f"formulation={formulation}",
+                                      f"conduction={conduction}"])
+        blips[conduction] = np.abs(summary["simulation"].particles()["pressure"] - 1.0).max()
+        assert abs(summary["energy_error"]) < 2e-6
+    assert blips[False] > 0.4
+    assert blips[True] < 0.07 and blips[True] < 0.15 * blips[False]

@@ -10,6 +10,10 @@ so there are no atomics in them and every run is deterministic (SWIFT's "nonsym"
 used only to count particles per cell; the order inside a cell is then made canonical by sorting each
 cell's particles by their previous index, so the particle order, and hence every sum, is reproducible.
 
+Each pass writes out the same three-line walk over the hash grid (rows of cells, the two pieces of a row that
+wraps, the particles of a piece) around its own pair terms: neither compiler passes functions as arguments,
+so the walk cannot be a higher-order function; ``row_count`` and ``row_span`` hold all of its logic.
+
 Run-time scalars travel in two small arrays, ``params`` (reals) and ``iparams`` (ints), indexed by the
 constants below; compile-time switches (``DIM``, ``PERIODIC_X``, ``USE_VISCOSITY``, ``USE_BALSARA``) are
 bound by the compiler for each configuration so that a disabled term is not in the generated code.
@@ -59,6 +63,7 @@ FAR = 1.0e30  # neutral element of a minimum
 STATUS_OK = 0
 STATUS_GRID_TOO_SMALL = 1  # the constraint needs h beyond the grid's reach: rebuild with larger cells
 STATUS_NOT_CONVERGED = 2
+STATUS_BAD_PRESSURE = 3  # P <= 0 or not a number: the thermal variable went negative
 STATUS_ITERATION = 4
 
 # ---- slots of a reduction block's partial results ----
@@ -75,7 +80,8 @@ R_NOT_CONVERGED = 9
 R_X_MIN = 10  # x, y, z minima, then maxima at R_X_MAX
 R_X_MAX = 13
 R_H_LOOPS = 16  # neighbour loops of the h iteration, summed
-N_REDUCED = 17
+R_BAD_PRESSURE = 17  # particles whose pressure is not positive
+N_REDUCED = 18
 
 
 # ------------------------------------------------------------------------------------------------ geometry
@@ -458,6 +464,8 @@ def density_pass_item(i, pos, vel_pred, mass, entropy_pred, h, rho, grad_h, pres
     pressure[i] = p_i
     c_sound[i] = c_i
     force_factor[i] = particle_force_factor(f_i, p_i, rho_i)
+    if not (p_i > real(0.0)):  # written so that NaN is caught too
+        state = STATUS_BAD_PRESSURE
     status[i] = state + STATUS_ITERATION * loops_done
     if static(USE_BALSARA):
         gradients = velocity_gradient_sums(i, h_i, pos, vel_pred, mass, cell_start, cell_end, params, iparams)
@@ -625,6 +633,7 @@ def reduce_item(b, pos, vel, mass, entropy, rho, h, dt_local, status, partials, 
     dt_min = real(FAR)
     too_small = real(0.0)
     not_converged = real(0.0)
+    bad_pressure = real(0.0)
     h_loops = real(0.0)
     lower = pos[b]
     upper = pos[b]
@@ -643,6 +652,8 @@ def reduce_item(b, pos, vel, mass, entropy, rho, h, dt_local, status, partials, 
             too_small += real(1.0)
         if state == STATUS_NOT_CONVERGED:
             not_converged += real(1.0)
+        if state == STATUS_BAD_PRESSURE:
+            bad_pressure += real(1.0)
         h_loops += real(status[k] // STATUS_ITERATION)
         x_k = pos[k]
         lower = vec3(fmin(lower[0], x_k[0]), fmin(lower[1], x_k[1]), fmin(lower[2], x_k[2]))
@@ -665,6 +676,7 @@ def reduce_item(b, pos, vel, mass, entropy, rho, h, dt_local, status, partials, 
     partials[base + R_X_MAX + 1] = upper[1]
     partials[base + R_X_MAX + 2] = upper[2]
     partials[base + R_H_LOOPS] = h_loops
+    partials[base + R_BAD_PRESSURE] = bad_pressure
 
 
 COMBINE = 64  # rows of partial results merged by one thread of a combine pass

@@ -18,11 +18,13 @@ from ..scenes import SCENES
 # (scene, dim, resolutions, the metric on the error axis, extra settings)
 SWEEPS = [
     ("sod", 1, (160, 320, 640, 1280, 2560), "L1_density", ({}, {"n_neighbours": 5.0})),
+    ("sod", 1, (320, 640, 1280), "L1_density", ({"kernel": "quintic"}, {"kernel": "wendland_c2"},
+                                                {"formulation": "energy"}, {"viscosity_switch": "morris-monaghan"})),
     ("sod", 3, (32, 48, 64), "L1_density", ({},)),
 ]
 OPTIONAL_SWEEPS = [  # scenes that exist once their modules are registered
-    ("sedov", 3, (16, 24, 32), "shock_radius_error", ({},)),
-    ("gresho", 2, (32, 64, 128), "L1_v_phi", ({},)),
+    ("sedov", 3, (16, 24), "shock_radius_error", ({},)),
+    ("gresho", 2, (32, 64), "L1_vphi", ({},)),
 ]
 
 
@@ -45,10 +47,11 @@ def run_accuracy(backends=("taichi", "warp"), devices=("cpu",), precisions=("f64
                 "scene": scene, "dim": dim, "n": n, "n_particles": summary["n_particles"], "backend": backend,
                 "device": device, "precision": precision,
                 "n_neighbours": summary["parameters"]["n_neighbours"] or "default",
+                "variant": ", ".join(f"{k}={v}" for k, v in variant.items()) or "default",
                 "kernel": summary["parameters"]["kernel"], "wall_s": summary["loop_s"],
                 "startup_s": summary["startup_s"], "steps": summary["steps"],
-                "particle_steps_per_s": summary["particle_steps_per_s"], "metric": metric,
-                "error": metrics.get(metric), "energy_error": summary["energy_error"], "metrics": metrics,
+                "particle_steps_per_s": summary["particle_steps_per_s"], "metric": f"|{metric}|",
+                "error": abs(metrics[metric]) if metric in metrics else None, "energy_error": summary["energy_error"], "metrics": metrics,
             }
             records.append(record)
             log(f"{scene} {dim}D n={n} {backend}/{device}/{precision} {variant or ''}: {metric} = "
@@ -79,11 +82,11 @@ def plot_accuracy(records: list[dict], path: str) -> str:
     markers = {"taichi": "o", "warp": "s"}
     for ax, (scene, dim) in zip(axes[0], groups):
         subset = [r for r in records if (r["scene"], r["dim"]) == (scene, dim) and r["error"] is not None]
-        families = sorted({(r["backend"], r["device"], r["precision"], str(r["n_neighbours"])) for r in subset})
+        families = sorted({(r["backend"], r["device"], r["precision"], r["variant"]) for r in subset})
         for family in families:
             pts = sorted((r["wall_s"], r["error"], r["n"]) for r in subset
-                         if (r["backend"], r["device"], r["precision"], str(r["n_neighbours"])) == family)
-            label = f"{family[0]}/{family[1]}/{family[2]}" + ("" if family[3] == "default" else f", N_ngb={family[3]}")
+                         if (r["backend"], r["device"], r["precision"], r["variant"]) == family)
+            label = f"{family[0]}/{family[1]}/{family[2]}" + ("" if family[3] == "default" else f", {family[3]}")
             ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=markers.get(family[0], "^"), lw=0.8,
                     label=label, alpha=0.85)
             for t, e, n in pts:
@@ -118,7 +121,7 @@ def best_settings(records: list[dict]) -> list[dict]:
 def errors_fall_with_resolution(records: list[dict]) -> bool:
     """Sanity of a sweep: within a family, the error at the highest n is below the one at the lowest n."""
     ok = True
-    key = lambda r: (r["scene"], r["dim"], r["backend"], r["device"], r["precision"], str(r["n_neighbours"]))
+    key = lambda r: (r["scene"], r["dim"], r["backend"], r["device"], r["precision"], r["variant"])
     for family in {key(r) for r in records}:
         pts = sorted((r["n"], r["error"]) for r in records if key(r) == family and r["error"] is not None)
         if len(pts) >= 2 and not pts[-1][1] < pts[0][1]:

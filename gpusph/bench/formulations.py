@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 
+from ..errors import UserError
 from ..physics.formulations import FORMULATIONS
 from ..run import run_scene
 from ..simulation import Parameters, Simulation
@@ -21,8 +22,14 @@ def run_formulations(n: int = 24, dim: int = 3, backend: str | None = None, devi
                      precision: str = "f64", log=print) -> list[dict]:
     records = []
     for formulation in FORMULATIONS:
-        summary = run_scene("sedov", dim=dim, n=n, backend=backend, device=device, precision=precision,
-                            settings=[f"formulation={formulation}"], progress=False)
+        try:
+            summary = run_scene("sedov", dim=dim, n=n, backend=backend, device=device, precision=precision,
+                                settings=[f"formulation={formulation}"], progress=False)
+        except (UserError, RuntimeError) as exc:  # a formulation that blows up is a result too
+            records.append({"formulation": formulation, "n": n, "failed": str(exc), "backend": backend,
+                            "device": device, "precision": precision})
+            log(f"{formulation}: failed: {exc}")
+            continue
         summary.pop("simulation")
         m = summary["metrics"]
         record = {"formulation": formulation, "n": n, "n_particles": summary["n_particles"],
@@ -45,21 +52,28 @@ TERMS = [("no viscosity", dict(viscosity=False)), ("viscosity", dict()), ("visco
 
 
 def run_terms(n: int = 20000, backends=("taichi", "warp"), device: str = "cpu", precision: str = "f64",
-              repeats: int = 10, log=print) -> list[dict]:
+              repeats: int = 5, rounds: int = 5, log=print) -> list[dict]:
+    """The best of ``rounds`` batches of ``repeats`` force passes per configuration, the configurations
+    interleaved round by round so that a slow spell of a shared machine does not favour one of them."""
     records = []
     for backend in backends:
+        sims = {}
         for label, overrides in TERMS:
             particles, domain = uniform_box(n)
-            sim = Simulation(particles, domain, Parameters(**overrides), backend=backend, device=device,
-                             precision=precision)
-            sim._force_pass()
-            sim.backend.synchronize()
-            start = time.perf_counter()
-            for _ in range(repeats):
-                sim._force_pass()
-            sim.backend.synchronize()
-            seconds = (time.perf_counter() - start) / repeats
+            sims[label] = Simulation(particles, domain, Parameters(**overrides), backend=backend, device=device,
+                                     precision=precision)
+            sims[label]._force_pass()
+        best = {label: float("inf") for label in sims}
+        for _ in range(rounds):
+            for label, sim in sims.items():
+                sim.backend.synchronize()
+                start = time.perf_counter()
+                for _ in range(repeats):
+                    sim._force_pass()
+                sim.backend.synchronize()
+                best[label] = min(best[label], (time.perf_counter() - start) / repeats)
+        for label, sim in sims.items():
             records.append({"backend": backend, "device": device, "precision": precision, "terms": label,
-                            "n_particles": sim.n, "force_pass_ms": 1e3 * seconds})
-            log(f"{backend}/{device}/{precision} {label}: force pass {1e3 * seconds:.2f} ms")
+                            "n_particles": sim.n, "force_pass_ms": 1e3 * best[label]})
+            log(f"{backend}/{device}/{precision} {label}: force pass {1e3 * best[label]:.2f} ms")
     return records
