@@ -324,8 +324,8 @@ class Simulation:
                 raise SimulationError(f"h iteration did not converge for {int(red[:, loops.R_NOT_CONVERGED].sum())}"
                                    " particles (raise max_h_iterations or loosen h_tolerance)")
             if red[:, loops.R_BAD_PRESSURE].sum() > 0:
-                raise SimulationError(f"the pressure of {int(red[:, loops.R_BAD_PRESSURE].sum())} particles is not "
-                                   f"positive at t = {self.time:.6g}: their thermal energy went negative (a "
+                raise SimulationError(f"the pressure of {int(red[:, loops.R_BAD_PRESSURE].sum())} particles is "
+                                   f"negative at t = {self.time:.6g}: their thermal energy went negative (a "
                                    "non-conservative formulation at a hot/cold contact, or a time step too long)")
             if red[:, loops.R_GRID_TOO_SMALL].sum() > 0:
                 raise UserError("a smoothing length reached half the periodic box: the box is too small for "

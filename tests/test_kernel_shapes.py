@@ -57,7 +57,7 @@ def test_each_kernel_runs_on_the_backends(target, kernel):
     within the kernel's known lattice bias (Wendland kernels overestimate by ~2%, Dehnen & Aly 2012), and
     the forces vanish by symmetry."""
     particles, domain = lattice_box(3, 10)
-    data = by_id(make_sim(particles, domain, target, kernel=kernel).particles())
+    data = by_id(make_sim(particles, domain, target, kernel=kernel, h_accept=0.0).particles())
     r = np.linalg.norm(pair_separations(data["pos"], domain), axis=-1)
     h = data["h"][:, None] * np.ones_like(r)
     inside = r < h

@@ -63,7 +63,7 @@ FAR = 1.0e30  # neutral element of a minimum
 STATUS_OK = 0
 STATUS_GRID_TOO_SMALL = 1  # the constraint needs h beyond the grid's reach: rebuild with larger cells
 STATUS_NOT_CONVERGED = 2
-STATUS_BAD_PRESSURE = 3  # P <= 0 or not a number: the thermal variable went negative
+STATUS_BAD_PRESSURE = 3  # P < 0 or not a number: the thermal variable went negative
 STATUS_ITERATION = 4
 
 # ---- slots of a reduction block's partial results ----
@@ -80,7 +80,7 @@ R_NOT_CONVERGED = 9
 R_X_MIN = 10  # x, y, z minima, then maxima at R_X_MAX
 R_X_MAX = 13
 R_H_LOOPS = 16  # neighbour loops of the h iteration, summed
-R_BAD_PRESSURE = 17  # particles whose pressure is not positive
+R_BAD_PRESSURE = 17  # particles whose pressure is negative or not a number
 N_REDUCED = 18
 
 
@@ -464,7 +464,7 @@ def density_pass_item(i, pos, vel_pred, mass, entropy_pred, h, rho, grad_h, pres
     pressure[i] = p_i
     c_sound[i] = c_i
     force_factor[i] = particle_force_factor(f_i, p_i, rho_i)
-    if not (p_i > real(0.0)):  # written so that NaN is caught too
+    if not (p_i >= real(0.0)):  # written so that NaN is caught too
         state = STATUS_BAD_PRESSURE
     status[i] = state + STATUS_ITERATION * loops_done
     if static(USE_BALSARA):
