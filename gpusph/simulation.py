@@ -214,7 +214,7 @@ class Simulation:
         self.h_max = float(np.max(particles.h))
         self.bbox = (pos.min(axis=0), pos.max(axis=0))
         self._compute_forces()
-        if parameters.formulation != "entropy":
+        if parameters.formulation not in ("entropy", "pressure-entropy"):
             # the initial conditions give A; energy formulations evolve u = A rho^(gamma-1)/(gamma-1), taken
             # with the SPH density of the first pass, so that both start from the same pressures
             rho = be.to_numpy(self.arrays["rho"]).astype(np.float64)
@@ -338,7 +338,8 @@ class Simulation:
         k, a = self.kernels, self.arrays
         with self._phase("force"):
             k["force_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["h"], a["rho"], a["pressure"], a["c_sound"],
-                            a["force_factor"], a["balsara"], a["alpha_visc"], a["accel"], a["dentropy_dt"],
+                            a["force_factor"], a["balsara"], a["alpha_visc"], a["entropy_pred"], a["grad_h"],
+                            a["accel"], a["dentropy_dt"],
                             a["dt_local"],
                             a["div_v"], a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
 
@@ -458,7 +459,7 @@ class Simulation:
         out["ids"] = be.to_numpy(a["ids"]).astype(np.int64)
         gamma = self.parameters.gamma
         phys = host_physics(self.domain.dim)
-        if self.parameters.formulation == "entropy":
+        if self.parameters.formulation in ("entropy", "pressure-entropy"):
             out["internal_energy"] = phys.internal_energy_from_entropy(out["entropy"], out["rho"], gamma)
         else:  # the engine's thermal variable is u: report both u and A = P / rho^gamma
             out["internal_energy"] = out["entropy"]

@@ -67,7 +67,31 @@ def forces(data, domain, gamma, alpha, viscosity=True, balsara=False, formulatio
     else:
         dw_mean = 0.5 * (dw_i + dw_j)
     w = np.sum((data["vel"][:, None, :] - data["vel"][None, :, :]) * d, axis=-1) / r
-    if formulation in ("entropy", "energy"):
+    if formulation == "pressure-entropy":
+        # from scratch: the mass density and its grad-h factor, y_i = sum_j x_j W_ij(h_i), x = m A^(1/gamma)
+        dim = domain.dim
+        r0 = r.copy()
+        np.fill_diagonal(r0, 0.0)
+        w_i = kernel_table(r0, h[:, None], dim)
+        u = r0 / h[:, None]
+        dw_shape = np.where(u < 0.5, u * (18 * u - 12), np.where(u < 1, -6 * (1 - u) ** 2, 0.0))
+        from gpusph.physics.kernels import CUBIC_SPLINE_NORM
+        shape = np.where(u < 0.5, 1 + 6 * u * u * (u - 1), np.where(u < 1, 2 * (1 - u) ** 3, 0.0))
+        dwdh = -CUBIC_SPLINE_NORM[dim] / h[:, None] ** (dim + 1) * (dim * shape + u * dw_shape)
+        x = m * data["entropy"] ** (1.0 / gamma)
+        rho_mass = (m[None, :] * w_i).sum(axis=1)
+        drho = (m[None, :] * dwdh).sum(axis=1)
+        f = 1.0 / (1.0 + h * drho / (dim * rho_mass))
+        y = (x[None, :] * w_i).sum(axis=1)
+        dy = (x[None, :] * dwdh).sum(axis=1)
+        q = h * f * dy / (dim * rho_mass)
+        big_y = y ** (gamma - 2)
+        g_ij = 1 - q[:, None] * m[None, :] / x[None, :]
+        g_ji = 1 - q[None, :] * m[:, None] / x[:, None]
+        pair = (x[:, None] * x[None, :] / (m[:, None] * m[None, :])) * (big_y[:, None] * g_ij * dw_i
+                                                                         + big_y[None, :] * g_ji * dw_j)
+        du = 0.0 * rho
+    elif formulation in ("entropy", "energy"):
         factor = data["grad_h"] * p / rho ** 2
         pair = factor[:, None] * dw_i + factor[None, :] * dw_j
         du = factor * np.sum(m[None, :] * w * dw_i, axis=1) if formulation == "energy" else 0.0 * rho
@@ -91,5 +115,5 @@ def forces(data, domain, gamma, alpha, viscosity=True, balsara=False, formulatio
         v_u = np.sqrt(np.abs(p[:, None] - p[None, :]) / rho_mean)
         du = du + np.sum(m[None, :] * alpha_u * v_u * (u[:, None] - u[None, :]) / rho_mean * dw_mean, axis=1)
     accel = -np.sum((m[None, :] * pair / r)[..., None] * d, axis=1)
-    rate = (gamma - 1) / rho ** (gamma - 1) * du if formulation == "entropy" else du
+    rate = (gamma - 1) / rho ** (gamma - 1) * du if formulation in ("entropy", "pressure-entropy") else du
     return accel, rate

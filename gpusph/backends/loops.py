@@ -380,6 +380,30 @@ def density_sums(i, h_i, pos, mass, cell_start, cell_end, params, iparams):
     return vec3(norm * shape_sum, -norm * h_inv * h_shape_sum, real(0.0))
 
 
+@shared("pos", "mass", "entropy_pred", "cell_start", "cell_end", "params", "iparams")
+def entropy_weighted_sums(i, h_i, pos, mass, entropy_pred, cell_start, cell_end, params, iparams):
+    """y_i = sum_j m_j A_j^(1/gamma) W(r_ij, h_i) and dy_i/dh_i: the pressure-entropy density (P_i = y_i^gamma)."""
+    shape_sum = real(0.0)
+    h_shape_sum = real(0.0)
+    x_i = pos[i]
+    h2 = h_i * h_i
+    h_inv = real(1.0) / h_i
+    inv_gamma = real(1.0) / params[P_GAMMA]
+    for row in range(row_count(x_i, h_i, params, iparams)):
+        for part in range(2):
+            span = row_span(x_i, h_i, row, part, cell_start, cell_end, params, iparams)
+            for j in range(span[0], span[1]):
+                d = separation(x_i, pos[j], params)
+                r2 = dot(d, d)
+                if r2 < h2:
+                    u = sqrt(r2) * h_inv
+                    weight = mass[j] * pow(entropy_pred[j], inv_gamma)
+                    shape_sum += weight * kernel_w(u)
+                    h_shape_sum += weight * h_derivative_shape(u)
+    norm = kernel_norm(h_inv)
+    return vec3(norm * shape_sum, -norm * h_inv * h_shape_sum, real(0.0))
+
+
 @shared("pos", "vel_pred", "mass", "cell_start", "cell_end", "params", "iparams")
 def velocity_gradient_sums(i, h_i, pos, vel_pred, mass, cell_start, cell_end, params, iparams):
     """rho_i div v_i = sum_j m_j (v_j - v_i) . grad_i W_ij (seed's pairwise form) and |rho_i curl v_i|."""
@@ -464,6 +488,19 @@ def density_pass_item(i, pos, vel_pred, mass, entropy_pred, h, rho, grad_h, pres
     pressure[i] = p_i
     c_sound[i] = c_i
     force_factor[i] = particle_force_factor(f_i, p_i, rho_i)
+    if static(FORMULATION == PRESSURE_ENTROPY):
+        # rho holds the pressure-entropy density y_i / A_i^(1/gamma), grad_h the correction q_i, force_factor
+        # y_i^(gamma - 2) (see physics.formulations)
+        weighted = entropy_weighted_sums(i, h_i, pos, mass, entropy_pred, cell_start, cell_end, params, iparams)
+        y_i = weighted[0]
+        rho_tilde = y_i / pow(entropy_pred[i], real(1.0) / gamma)
+        p_i = pow(y_i, gamma)
+        c_i = sound_speed(p_i, rho_tilde, gamma)
+        rho[i] = rho_tilde
+        pressure[i] = p_i
+        c_sound[i] = c_i
+        grad_h[i] = h_i * f_i * weighted[1] / (real(DIM_REAL) * rho_i)
+        force_factor[i] = pow(y_i, gamma - real(2.0))
     if not (p_i >= real(0.0)):  # written so that NaN is caught too
         state = STATUS_BAD_PRESSURE
     status[i] = state + STATUS_ITERATION * loops_done
@@ -474,9 +511,10 @@ def density_pass_item(i, pos, vel_pred, mass, entropy_pred, h, rho, grad_h, pres
 
 # ------------------------------------------------------------------------------------------------ force
 @shared("pos", "vel_pred", "mass", "h", "rho", "pressure", "c_sound", "force_factor", "balsara", "alpha_visc",
-        "accel", "dentropy_dt", "dt_local", "div_v", "cell_start", "cell_end", "params", "iparams")
-def force_pass_item(i, pos, vel_pred, mass, h, rho, pressure, c_sound, force_factor, balsara, alpha_visc, accel,
-                    dentropy_dt, dt_local, div_v, cell_start, cell_end, params, iparams):
+        "entropy_pred", "grad_h", "accel", "dentropy_dt", "dt_local", "div_v", "cell_start", "cell_end", "params",
+        "iparams")
+def force_pass_item(i, pos, vel_pred, mass, h, rho, pressure, c_sound, force_factor, balsara, alpha_visc,
+                    entropy_pred, grad_h, accel, dentropy_dt, dt_local, div_v, cell_start, cell_end, params, iparams):
     """Pass 2: Springel & Hernquist (2002) accelerations with the seed's viscosity, dA_i/dt and the Courant
     time step, over all j with r_ij < max(h_i, h_j). Every pair term is the same floating-point expression
     seen from i and from j, so the sum of m_i a_i vanishes to round-off. The velocity divergence
@@ -494,6 +532,13 @@ def force_pass_item(i, pos, vel_pred, mass, h, rho, pressure, c_sound, force_fac
         alpha_visc_i = alpha_visc[i]
     gamma = params[P_GAMMA]
     p_i = pressure[i]
+    inv_gamma = real(1.0) / gamma
+    mass_i = mass[i]
+    weight_i = real(0.0)
+    correction_i = real(0.0)
+    if static(FORMULATION == PRESSURE_ENTROPY):
+        weight_i = mass_i * pow(entropy_pred[i], inv_gamma)
+        correction_i = grad_h[i]
     acc = vec3(real(0.0), real(0.0), real(0.0))
     heating = real(0.0)
     divergence = real(0.0)
@@ -519,7 +564,13 @@ def force_pass_item(i, pos, vel_pred, mass, h, rho, pressure, c_sound, force_fac
                     dw_j = kernel_gradient_magnitude(r, h_j)
                     dw_mean = mean_kernel_gradient(r, h_i, h_j, dw_i, dw_j)
                     factor_j = force_factor[j]
-                    pair = pressure_pair(factor_i, factor_j, dw_i, dw_j, dw_mean)
+                    pair = real(0.0)
+                    if static(FORMULATION == PRESSURE_ENTROPY):
+                        pair = pressure_entropy_pair(weight_i, mass[j] * pow(entropy_pred[j], inv_gamma), mass_i,
+                                                     mass[j], factor_i, factor_j, correction_i, grad_h[j], dw_i,
+                                                     dw_j)
+                    else:
+                        pair = pressure_pair(factor_i, factor_j, dw_i, dw_j, dw_mean)
                     c_j = c_sound[j]
                     w_ij = dot(v_i - vel_pred[j], d) * r_inv
                     m_j = mass[j]
@@ -733,7 +784,8 @@ KERNELS = [
     KernelSpec("force_pass", "force_pass_item",
                [("pos", VEC_ARRAY), ("vel_pred", VEC_ARRAY), ("mass", REAL_ARRAY), ("h", REAL_ARRAY),
                 ("rho", REAL_ARRAY), ("pressure", REAL_ARRAY), ("c_sound", REAL_ARRAY), ("force_factor", REAL_ARRAY),
-                ("balsara", REAL_ARRAY), ("alpha_visc", REAL_ARRAY), ("accel", VEC_ARRAY), ("dentropy_dt", REAL_ARRAY),
+                ("balsara", REAL_ARRAY), ("alpha_visc", REAL_ARRAY), ("entropy_pred", REAL_ARRAY),
+                ("grad_h", REAL_ARRAY), ("accel", VEC_ARRAY), ("dentropy_dt", REAL_ARRAY),
                 ("dt_local", REAL_ARRAY), ("div_v", REAL_ARRAY)] + _GRID),
     KernelSpec("combine", "combine_item", [("source", REAL_ARRAY), ("target", REAL_ARRAY)]),
     KernelSpec("neighbour_count", "neighbour_count_item",
