@@ -83,3 +83,10 @@ def test_sod_help_documents_resolution():
     result = gpusph("run", "sod", "--help")
     assert result.returncode == 0
     assert "particles per unit length on the dense side" in " ".join(result.stdout.split())
+
+
+def test_viscosity_none_removes_the_viscosity():
+    from gpusph.scenes.base import parse_settings
+
+    physics, _ = parse_settings(["viscosity=none", "formulation=pressure-entropy"], {})
+    assert physics == {"viscosity": False, "formulation": "pressure-entropy"}

@@ -53,6 +53,8 @@ def parse_settings(pairs, scene_settings: dict) -> tuple[dict, dict]:
         key, _, text = pair.partition("=")
         key = key.strip().replace("-", "_")
         value = parse_value(text.strip())
+        if key == "viscosity" and value == "none":  # the spelling of "no artificial viscosity"
+            value = False
         if key in PARAMETER_KEYS:
             physics[key] = value
         elif key in scene_settings:
