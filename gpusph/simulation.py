@@ -168,7 +168,6 @@ class Simulation:
                                    alpha_switch=parameters.viscosity_switch != "constant")
         self.kernels = self.backend.compile(self.config)
         n_ngb = parameters.n_neighbours or kernels.default_neighbours(parameters.kernel, dim)
-        tolerance = parameters.h_tolerance
         self.params = np.zeros(loops.N_PARAMS)
         self.params[loops.P_GAMMA] = parameters.gamma
         self.params[loops.P_ALPHA] = parameters.alpha
@@ -179,7 +178,7 @@ class Simulation:
         self.params[loops.P_ALPHA_MAX] = parameters.alpha_max
         self.params[loops.P_ALPHA_DECAY] = parameters.alpha_decay
         self.params[loops.P_M_SPH] = n_ngb * float(np.mean(particles.mass))
-        self.params[loops.P_H_TOLERANCE] = tolerance
+        self.params[loops.P_H_TOLERANCE] = parameters.h_tolerance
         self.params[loops.P_H_ACCEPT] = parameters.h_accept
         self.params[loops.P_COURANT] = parameters.courant
         self.params[loops.P_BOX_X:loops.P_BOX_X + 3] = [s if s > 0 else 1.0 for s in domain.size]
@@ -362,8 +361,7 @@ class Simulation:
         red = self._partials()
         sums = red.sum(axis=0)
         self.h_max = float(red[:, loops.R_H_MAX].max())
-        self.bbox = (red[:, loops.R_X_MIN:loops.R_X_MIN + 3].min(axis=0),
-                     red[:, loops.R_X_MAX:loops.R_X_MAX + 3].max(axis=0))
+        self.bbox = self._bounding_box(red)
         return Diagnostics(step=step, time=self.time, dt=dt, e_kin=float(sums[loops.R_E_KIN]),
                            e_int=float(sums[loops.R_E_INT]),
                            momentum=tuple(float(x) for x in sums[loops.R_PX:loops.R_PZ + 1]),
@@ -382,7 +380,7 @@ class Simulation:
                             a["entropy_pred"], a["dentropy_dt"], a["h"], a["div_v"], a["rho"], self.dev_params)
         if not all(self.domain.periodic[:self.domain.dim]):
             with self._phase("host sync"):
-                self._partials_bbox()
+                self.bbox = self._bounding_box(self._partials())
         self._compute_forces()
         with self._phase("integrate"):
             k["kick"](self.n, a["vel"], a["vel_pred"], a["accel"], a["entropy"], a["entropy_pred"],
@@ -395,10 +393,11 @@ class Simulation:
             self.last = self._reduce(self.step_count, dt)
         return self.last
 
-    def _partials_bbox(self) -> None:
-        red = self._partials()
-        self.bbox = (red[:, loops.R_X_MIN:loops.R_X_MIN + 3].min(axis=0),
-                     red[:, loops.R_X_MAX:loops.R_X_MAX + 3].max(axis=0))
+    @staticmethod
+    def _bounding_box(red: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The particles' bounding box from rows of partial reductions (open axes span it)."""
+        return (red[:, loops.R_X_MIN:loops.R_X_MIN + 3].min(axis=0),
+                red[:, loops.R_X_MAX:loops.R_X_MAX + 3].max(axis=0))
 
     def run(self, t_end: float, output_times=(), on_output: Callable | None = None,
             on_step: Callable | None = None, max_steps: int | None = None) -> Diagnostics:

@@ -11,7 +11,6 @@ splits the steps to land on those times, or the engine's h-iteration acceptance 
 (0.1938 against 0.1996, both measured).
 """
 
-import pytest
 
 from gpusph.run import run_scene
 

@@ -11,7 +11,6 @@ Bounds are the measurements plus ~15%. Standard SPH is known to fail this test (
 square rounds off, so these bounds are regression bounds of a failure, not of a success.
 """
 
-import pytest
 
 from gpusph.run import run_scene
 

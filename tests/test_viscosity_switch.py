@@ -1,12 +1,11 @@
 """Time-dependent viscosity (Morris & Monaghan 1997): alpha rises in shocks, decays elsewhere, stays bounded."""
 
 import numpy as np
-import pytest
 
 from gpusph.run import run_scene
 
 from helpers import by_id, lattice_box, make_sim
-from reference import forces
+from reference import forces, kernel_gradient_table, pair_separations
 from test_conservation import shaken_box
 
 
@@ -45,10 +44,8 @@ def test_switch_forces_equal_the_equations(target):
     sim.backend.copy_into(sim.arrays["alpha_visc"], alpha)
     sim._compute_forces()
     data = by_id(sim.particles())
-    d = data["pos"][:, None, :] - data["pos"][None, :, :]
     accel_one, _ = forces(data, domain, gamma=5.0 / 3.0, alpha=1.0, viscosity=False)
-    # the viscous part with alpha_ij = (alpha_i + alpha_j) / 2, from the reference with alpha = 1 and 0
-    from reference import pair_separations, kernel_gradient_table
+    # the viscous part with alpha_ij = (alpha_i + alpha_j) / 2, added to the reference's inviscid forces
     sep = pair_separations(data["pos"], domain)
     r = np.linalg.norm(sep, axis=-1)
     np.fill_diagonal(r, np.inf)
@@ -59,4 +56,3 @@ def test_switch_forces_equal_the_equations(target):
     dw_mean = 0.5 * (kernel_gradient_table(r, h[:, None], 2) + kernel_gradient_table(r, h[None, :], 2))
     accel = accel_one - np.sum((m[None, :] * pi * dw_mean / r)[..., None] * sep, axis=1)
     np.testing.assert_allclose(data["accel"], accel, rtol=0, atol=1e-11 * np.abs(accel).max())
-    del d

@@ -153,6 +153,3 @@ class Backend:
             namespace["kernel_dw"] = namespace[dw_name]
             self._compiled[key] = {spec.name: self.make_kernel(spec, namespace) for spec in loops.KERNELS}
         return self._compiled[key]
-
-    def describe(self) -> str:
-        return f"{self.name} on {self.device} ({self.precision})"

@@ -10,8 +10,6 @@ from __future__ import annotations
 import itertools
 import os
 
-import numpy as np
-
 from ..run import run_scene
 from ..scenes import SCENES
 
@@ -116,14 +114,3 @@ def best_settings(records: list[dict]) -> list[dict]:
         subset = [r for r in records if (r["scene"], r["dim"]) == (scene, dim) and r["error"] is not None]
         picked.extend(subset[k] for k in pareto_front([(r["wall_s"], r["error"]) for r in subset]))
     return picked
-
-
-def errors_fall_with_resolution(records: list[dict]) -> bool:
-    """Sanity of a sweep: within a family, the error at the highest n is below the one at the lowest n."""
-    ok = True
-    key = lambda r: (r["scene"], r["dim"], r["backend"], r["device"], r["precision"], r["variant"])
-    for family in {key(r) for r in records}:
-        pts = sorted((r["n"], r["error"]) for r in records if key(r) == family and r["error"] is not None)
-        if len(pts) >= 2 and not pts[-1][1] < pts[0][1]:
-            ok = False
-    return ok and bool(np.isfinite([r["error"] for r in records if r["error"] is not None]).all())

@@ -10,7 +10,6 @@ own "Run took" (its Cython compilation excluded, as gpusph's is). PySPH is an op
 
 from __future__ import annotations
 
-import json
 import os
 import re
 import subprocess
@@ -129,7 +128,3 @@ def plot_compare(result: dict, path: str) -> str:
     plt.close(fig)
     os.replace(tmp, path)
     return path
-
-
-def summary_json(result: dict) -> str:
-    return json.dumps(result, indent=2)

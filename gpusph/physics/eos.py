@@ -7,12 +7,6 @@ from ..backends.codegen import shared
 
 
 @shared()
-def pressure_from_entropy(entropy, rho, gamma):
-    """P = A rho^gamma (seed, entropy formalism)."""
-    return entropy * pow(rho, gamma)
-
-
-@shared()
 def entropy_from_pressure(pressure, rho, gamma):
     """A = P / rho^gamma."""
     return pressure / pow(rho, gamma)

@@ -30,7 +30,6 @@ import numpy as np
 
 from ..errors import UserError
 from ..grid import Domain
-from ..physics import kernels
 from ..physics.host import host_physics
 from ..simulation import Parameters, Particles
 from .base import Setup
