@@ -52,6 +52,10 @@ class Parameters:
     alpha_min: float = 0.1
     alpha_max: float = 2.0
     alpha_decay: float = 0.2  # l of tau = h / (l c), h the support radius
+    # the viscosity sees the velocity jump left at the pair midpoint by slope-limited linear reconstruction
+    # (Frontiere et al. 2017, Rosswog 2020; see physics.reconstruction) instead of the raw difference
+    viscosity_reconstruction: bool = False
+    reconstruction_residual: float = 0.0  # the fraction of the raw jump the reconstruction always leaves
     conduction: bool = False  # artificial conduction of Price (2008)
     alpha_u: float = 1.0  # its strength
     cooling: str = "none"  # none | floor (du/dt = -(u - cooling_u_floor) / cooling_time, solved exactly)
@@ -86,6 +90,8 @@ class Parameters:
             raise UserError(f"unknown kernel '{self.kernel}' (choose from {', '.join(kernels.KERNELS)})")
         if not self.gamma > 1.0:
             raise UserError(f"gamma must be > 1 (got {self.gamma})")
+        if not 0 <= self.reconstruction_residual <= 1:
+            raise UserError(f"reconstruction_residual must lie in [0, 1] (got {self.reconstruction_residual})")
         if self.alpha < 0:
             raise UserError(f"alpha must be >= 0 (got {self.alpha})")
         if not 0 < self.courant <= 1:
@@ -165,7 +171,8 @@ class Simulation:
                                    kernel=parameters.kernel, viscosity=parameters.viscosity,
                                    balsara=parameters.balsara, formulation=parameters.formulation,
                                    conduction=parameters.conduction, cooling=parameters.cooling,
-                                   alpha_switch=parameters.viscosity_switch != "constant")
+                                   alpha_switch=parameters.viscosity_switch != "constant",
+                                   reconstruction=parameters.viscosity_reconstruction)
         self.kernels = self.backend.compile(self.config)
         n_ngb = parameters.n_neighbours or kernels.default_neighbours(parameters.kernel, dim)
         self.params = np.zeros(loops.N_PARAMS)
@@ -178,6 +185,8 @@ class Simulation:
         self.params[loops.P_ALPHA_MAX] = parameters.alpha_max
         self.params[loops.P_ALPHA_DECAY] = parameters.alpha_decay
         self.params[loops.P_M_SPH] = n_ngb * float(np.mean(particles.mass))
+        self.params[loops.P_RECONSTRUCTION_RESIDUAL] = parameters.reconstruction_residual
+        self.params[loops.P_ETA_CRIT] = (kernels.UNIT_BALL_VOLUME[dim] / n_ngb) ** (1.0 / dim)
         self.params[loops.P_H_TOLERANCE] = parameters.h_tolerance
         self.params[loops.P_H_ACCEPT] = parameters.h_accept
         self.params[loops.P_COURANT] = parameters.courant
@@ -198,6 +207,8 @@ class Simulation:
         self.spare = {name: be.array(kind, self.n) for name, kind in _CARRIED.items()}
         self.arrays.update({name: be.array(kind, self.n) for name, kind in _DERIVED.items()})
         self.arrays["balsara"] = be.from_numpy(REAL_ARRAY, np.ones(self.n))
+        rows = self.n if parameters.viscosity_reconstruction else 1  # read only where it is on
+        self.arrays.update({name: be.array(VEC_ARRAY, rows) for name in loops.GRADIENT_ROWS})
         self.reduction_levels = self._reduction_tree(self.n_blocks)
         self.dev_params = be.from_numpy(REAL_ARRAY, self.params)
         self.dev_iparams = be.from_numpy(INT_ARRAY, self.iparams)
@@ -315,7 +326,7 @@ class Simulation:
         with self._phase("density"):
             k["density_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["entropy_pred"], a["h"], a["rho"],
                               a["grad_h"], a["pressure"], a["c_sound"], a["force_factor"], a["balsara"],
-                              a["status"], a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
+                              *[a[name] for name in loops.GRADIENT_ROWS], a["status"], a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
         with self._phase("host sync"):
             red = self._partials()
             self.h_loops += float(red[:, loops.R_H_LOOPS].sum())
@@ -338,7 +349,7 @@ class Simulation:
         with self._phase("force"):
             k["force_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["h"], a["rho"], a["pressure"], a["c_sound"],
                             a["force_factor"], a["balsara"], a["alpha_visc"], a["entropy_pred"], a["grad_h"],
-                            a["accel"], a["dentropy_dt"],
+                            *[a[name] for name in loops.GRADIENT_ROWS], a["accel"], a["dentropy_dt"],
                             a["dt_local"],
                             a["div_v"], a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
 

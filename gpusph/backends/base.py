@@ -38,6 +38,7 @@ class KernelConfig:
     conduction: bool = False
     cooling: str = "none"
     alpha_switch: bool = False
+    reconstruction: bool = False
 
     def key(self) -> str:
         return hashlib.sha1(repr(astuple(self)).encode()).hexdigest()[:12]
@@ -72,6 +73,7 @@ def configuration_constants(config: KernelConfig) -> dict[str, Any]:
         "USE_CONDUCTION": bool(config.conduction),
         "USE_COOLING": config.cooling != "none",
         "USE_ALPHA_SWITCH": bool(config.alpha_switch and config.viscosity),
+        "USE_RECONSTRUCTION": bool(config.reconstruction and config.viscosity),
         "FORMULATION": formulations.FORMULATIONS.index(config.formulation),
         "KERNEL_NORM": float(norm[config.dim]),
         "UNIT_BALL_VOLUME_D": float(kernels.UNIT_BALL_VOLUME[config.dim]),

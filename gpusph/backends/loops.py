@@ -41,7 +41,9 @@ P_COOLING_TIME = 21
 P_ALPHA_MIN = 22  # time-dependent viscosity (Morris & Monaghan 1997)
 P_ALPHA_MAX = 23
 P_ALPHA_DECAY = 24
-N_PARAMS = 25
+P_ETA_CRIT = 25  # viscosity reconstruction: the mean particle spacing over the support radius
+P_RECONSTRUCTION_RESIDUAL = 26  # the fraction of the velocity jump the reconstruction always leaves
+N_PARAMS = 27
 
 # ---- indices into iparams (ints) ----
 I_N = 0  # number of particles
@@ -427,12 +429,52 @@ def velocity_gradient_sums(i, h_i, pos, vel_pred, mass, cell_start, cell_end, pa
     return vec3(div, sqrt(dot(curl, curl)), real(0.0))
 
 
+@shared("pos", "vel_pred", "mass", "grad_vx", "grad_vy", "grad_vz", "cell_start", "cell_end", "params", "iparams")
+def velocity_gradient_rows(i, h_i, rho_i, pos, vel_pred, mass, grad_vx, grad_vy, grad_vz, cell_start, cell_end,
+                           params, iparams):
+    """The linearly exact velocity gradient G_i = D C^-1 (``physics.reconstruction``), stored as its rows
+    grad v_x, grad v_y, grad v_z; unused dimensions get C's diagonal 1, so their rows and columns are zero."""
+    rows_x = vec3(real(0.0), real(0.0), real(0.0))
+    rows_y = vec3(real(0.0), real(0.0), real(0.0))
+    rows_z = vec3(real(0.0), real(0.0), real(0.0))
+    c_x = vec3(real(0.0), real(0.0), real(0.0))
+    c_y = vec3(real(0.0), real(0.0), real(0.0))
+    c_z = vec3(real(0.0), real(0.0), real(0.0))
+    x_i = pos[i]
+    v_i = vel_pred[i]
+    h2 = h_i * h_i
+    for row in range(row_count(x_i, h_i, params, iparams)):
+        for part in range(2):
+            span = row_span(x_i, h_i, row, part, cell_start, cell_end, params, iparams)
+            for j in range(span[0], span[1]):
+                d = separation(x_i, pos[j], params)
+                r2 = dot(d, d)
+                if r2 < h2 and r2 > real(0.0):
+                    r = sqrt(r2)
+                    weighted_grad_w = d * (mass[j] * kernel_gradient_magnitude(r, h_i) / r)
+                    dv = vel_pred[j] - v_i
+                    rows_x = rows_x + weighted_grad_w * dv[0]
+                    rows_y = rows_y + weighted_grad_w * dv[1]
+                    rows_z = rows_z + weighted_grad_w * dv[2]
+                    c_x = c_x - weighted_grad_w * d[0]  # x_j - x_i = -d
+                    c_y = c_y - weighted_grad_w * d[1]
+                    c_z = c_z - weighted_grad_w * d[2]
+    if static(DIM < 3):
+        c_z = vec3(real(0.0), real(0.0), real(1.0))
+    if static(DIM < 2):
+        c_y = vec3(real(0.0), real(1.0), real(0.0))
+    grad_vx[i] = corrected_gradient_row(rows_x, c_x, c_y, c_z, rho_i)
+    grad_vy[i] = corrected_gradient_row(rows_y, c_x, c_y, c_z, rho_i)
+    grad_vz[i] = corrected_gradient_row(rows_z, c_x, c_y, c_z, rho_i)
+
+
 @shared("pos", "vel_pred", "mass", "entropy_pred", "h", "rho", "grad_h", "pressure", "c_sound", "force_factor",
-        "balsara", "status", "cell_start", "cell_end", "params", "iparams")
+        "balsara", "grad_vx", "grad_vy", "grad_vz", "status", "cell_start", "cell_end", "params", "iparams")
 def density_pass_item(i, pos, vel_pred, mass, entropy_pred, h, rho, grad_h, pressure, c_sound, force_factor,
-                      balsara, status, cell_start, cell_end, params, iparams):
+                      balsara, grad_vx, grad_vy, grad_vz, status, cell_start, cell_end, params, iparams):
     """Pass 1: solve the seed's constraint V_d h^d rho = M_sph for h_i (Newton-Raphson kept inside a
-    bisection bracket), then rho_i, f_i, P_i, c_i and (if on) the Balsara factor. Writes only particle i."""
+    bisection bracket), then rho_i, f_i, P_i, c_i and (if on) the Balsara factor and the velocity gradient
+    of the viscosity's reconstruction. Writes only particle i."""
     m_sph = params[P_M_SPH]
     tolerance = params[P_H_TOLERANCE] * m_sph
     h_reach = params[P_H_REACH]
@@ -507,14 +549,18 @@ def density_pass_item(i, pos, vel_pred, mass, entropy_pred, h, rho, grad_h, pres
     if static(USE_BALSARA):
         gradients = velocity_gradient_sums(i, h_i, pos, vel_pred, mass, cell_start, cell_end, params, iparams)
         balsara[i] = balsara_switch(gradients[0] / rho_i, gradients[1] / rho_i, c_i, h_i)
+    if static(USE_RECONSTRUCTION):
+        velocity_gradient_rows(i, h_i, rho_i, pos, vel_pred, mass, grad_vx, grad_vy, grad_vz, cell_start, cell_end,
+                               params, iparams)
 
 
 # ------------------------------------------------------------------------------------------------ force
 @shared("pos", "vel_pred", "mass", "h", "rho", "pressure", "c_sound", "force_factor", "balsara", "alpha_visc",
-        "entropy_pred", "grad_h", "accel", "dentropy_dt", "dt_local", "div_v", "cell_start", "cell_end", "params",
-        "iparams")
+        "entropy_pred", "grad_h", "grad_vx", "grad_vy", "grad_vz", "accel", "dentropy_dt", "dt_local", "div_v",
+        "cell_start", "cell_end", "params", "iparams")
 def force_pass_item(i, pos, vel_pred, mass, h, rho, pressure, c_sound, force_factor, balsara, alpha_visc,
-                    entropy_pred, grad_h, accel, dentropy_dt, dt_local, div_v, cell_start, cell_end, params, iparams):
+                    entropy_pred, grad_h, grad_vx, grad_vy, grad_vz, accel, dentropy_dt, dt_local, div_v, cell_start,
+                    cell_end, params, iparams):
     """Pass 2: Springel & Hernquist (2002) accelerations with the seed's viscosity, dA_i/dt and the Courant
     time step, over all j with r_ij < max(h_i, h_j). Every pair term is the same floating-point expression
     seen from i and from j, so the sum of m_i a_i vanishes to round-off. The velocity divergence
@@ -539,6 +585,13 @@ def force_pass_item(i, pos, vel_pred, mass, h, rho, pressure, c_sound, force_fac
     if static(FORMULATION == PRESSURE_ENTROPY):
         weight_i = mass_i * pow(entropy_pred[i], inv_gamma)
         correction_i = grad_h[i]
+    gx_i = vec3(real(0.0), real(0.0), real(0.0))
+    gy_i = vec3(real(0.0), real(0.0), real(0.0))
+    gz_i = vec3(real(0.0), real(0.0), real(0.0))
+    if static(USE_RECONSTRUCTION):
+        gx_i = grad_vx[i]
+        gy_i = grad_vy[i]
+        gz_i = grad_vz[i]
     acc = vec3(real(0.0), real(0.0), real(0.0))
     heating = real(0.0)
     divergence = real(0.0)
@@ -584,8 +637,15 @@ def force_pass_item(i, pos, vel_pred, mass, h, rho, pressure, c_sound, force_fac
                             alpha_ij = real(0.5) * (alpha_visc_i + alpha_visc[j])
                         if static(USE_BALSARA):
                             alpha_ij = alpha_ij * real(0.5) * (balsara_i + balsara[j])
-                        pi_ij = viscous_pi(alpha_ij, c_i, c_j, w_ij, real(0.5) * (rho_i + rho[j]))
+                        w_visc = w_ij
+                        if static(USE_RECONSTRUCTION):
+                            jump_i = vec3(dot(gx_i, d), dot(gy_i, d), dot(gz_i, d))
+                            jump_j = vec3(dot(grad_vx[j], d), dot(grad_vy[j], d), dot(grad_vz[j], d))
+                            w_visc = reconstructed_approach(w_ij, d, r_inv, jump_i, jump_j, r / h_max,
+                                                            params[P_ETA_CRIT], params[P_RECONSTRUCTION_RESIDUAL])
+                        pi_ij = viscous_pi(alpha_ij, c_i, c_j, w_visc, real(0.5) * (rho_i + rho[j]))
                         pair = pair + pi_ij * dw_mean
+                        # the raw w_ij: the viscous work is exactly the heat (energy conserved, dA_ij >= 0)
                         heating += real(0.5) * m_j * pi_ij * w_ij * dw_mean
                     if static(USE_CONDUCTION):
                         rho_j = rho[j]
@@ -757,6 +817,9 @@ CARRIED = [("pos", VEC_ARRAY), ("vel", VEC_ARRAY), ("vel_pred", VEC_ARRAY), ("ma
            ("alpha_visc", REAL_ARRAY)]
 _PARTICLE_STATE = [("pos", VEC_ARRAY), ("vel", VEC_ARRAY), ("vel_pred", VEC_ARRAY), ("accel", VEC_ARRAY),
                    ("entropy", REAL_ARRAY), ("entropy_pred", REAL_ARRAY), ("dentropy_dt", REAL_ARRAY)]
+# the velocity gradient's rows, allocated for every particle only where the reconstruction is on
+GRADIENT_ROWS = ("grad_vx", "grad_vy", "grad_vz")
+_GRADIENT_ROWS = [(name, VEC_ARRAY) for name in GRADIENT_ROWS]
 _GRID = [("cell_start", INT_ARRAY), ("cell_end", INT_ARRAY), ("params", REAL_ARRAY), ("iparams", INT_ARRAY)]
 
 KERNELS = [
@@ -779,13 +842,13 @@ KERNELS = [
     KernelSpec("density_pass", "density_pass_item",
                [("pos", VEC_ARRAY), ("vel_pred", VEC_ARRAY), ("mass", REAL_ARRAY), ("entropy_pred", REAL_ARRAY),
                 ("h", REAL_ARRAY), ("rho", REAL_ARRAY), ("grad_h", REAL_ARRAY), ("pressure", REAL_ARRAY),
-                ("c_sound", REAL_ARRAY), ("force_factor", REAL_ARRAY), ("balsara", REAL_ARRAY),
-                ("status", INT_ARRAY)] + _GRID),
+                ("c_sound", REAL_ARRAY), ("force_factor", REAL_ARRAY), ("balsara", REAL_ARRAY)] + _GRADIENT_ROWS
+               + [("status", INT_ARRAY)] + _GRID),
     KernelSpec("force_pass", "force_pass_item",
                [("pos", VEC_ARRAY), ("vel_pred", VEC_ARRAY), ("mass", REAL_ARRAY), ("h", REAL_ARRAY),
                 ("rho", REAL_ARRAY), ("pressure", REAL_ARRAY), ("c_sound", REAL_ARRAY), ("force_factor", REAL_ARRAY),
                 ("balsara", REAL_ARRAY), ("alpha_visc", REAL_ARRAY), ("entropy_pred", REAL_ARRAY),
-                ("grad_h", REAL_ARRAY), ("accel", VEC_ARRAY), ("dentropy_dt", REAL_ARRAY),
+                ("grad_h", REAL_ARRAY)] + _GRADIENT_ROWS + [("accel", VEC_ARRAY), ("dentropy_dt", REAL_ARRAY),
                 ("dt_local", REAL_ARRAY), ("div_v", REAL_ARRAY)] + _GRID),
     KernelSpec("combine", "combine_item", [("source", REAL_ARRAY), ("target", REAL_ARRAY)]),
     KernelSpec("neighbour_count", "neighbour_count_item",

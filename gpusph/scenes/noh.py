@@ -10,6 +10,11 @@ The outer edge falls inwards with the flow (the cold gas has no pressure to expa
 deficit reaches only a smoothing length inwards; the gas that arrives at the shock by t started at r0 = 4t/3
 (= 0.8 at the default t = 0.6, shock at 0.2), so the edge never touches what is measured.
 
+The viscosity is given the slope-limited reconstructed velocity jump by default (``physics.reconstruction``):
+the seed's raw-jump viscosity acts on every approaching pair, so it heats and brakes the converging inflow
+long before the shock arrives, an error ~ h that dominates in 3D (post-shock density 33 instead of 52 at
+n = 24); ``--set viscosity_reconstruction=false`` runs the seed's scheme.
+
 Initial conditions: lattice (1D, and ``ic=lattice``) or a tiled periodic glass (``ic=glass``, default in 2D
 and 3D) cut to the ball. Metrics, with R_s = t/3:
 
@@ -46,7 +51,10 @@ DIMS = (1, 2, 3)
 DEFAULT_N = {1: 400, 2: 80, 3: 24}
 SETTINGS = {"radius": 1.0, "v0": 1.0, "p_background": 1e-6, "ic": "glass", "glass_tile": 0, "r_in": 0.1,
             "r_out": 0.8}
-DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0}
+# the viscosity sees the reconstructed velocity jump (physics.reconstruction): the standard viscosity heats
+# the converging cold inflow before the shock reaches it, which in 3D keeps the post-shock density at 33 / 64
+# at n = 24 (52 with the reconstruction); --set viscosity_reconstruction=false gives the seed's scheme
+DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "viscosity_reconstruction": True}
 GLASS_TILE = {2: 20, 3: 8}
 
 
