@@ -45,7 +45,8 @@ def run_one(n, viscosity, args) -> dict:
     m = record["metrics"]
     print(f"n = {n:4d} {viscosity:13s} {record['n_particles']:9d} particles: post-shock density "
           f"{m['post_shock_density']:.2f} / 64 ({100 * m['post_shock_density_error']:+.1f}%), shock radius "
-          f"{100 * m['shock_radius_error']:+.1f}%, energy error {record['energy_error']:.1e}; {record['steps']} steps "
+          f"{100 * m['shock_radius_error']:+.1f}%, rms speed {m['post_shock_speed_rms']:.3f}, density scatter "
+          f"{m['post_shock_density_scatter']:.3f}, energy error {record['energy_error']:.1e}; {record['steps']} steps "
           f"in {record['loop_s']:.1f} s", flush=True)
     return record
 
@@ -88,11 +89,14 @@ def plot(out: str) -> str:
     for viscosity, marker in (("seed", "s"), ("reconstructed", "o")):
         chosen = [rec for rec in records if rec["viscosity"] == viscosity]
         if chosen:
-            axes[2].plot([rec["n"] for rec in chosen], [rec["metrics"]["post_shock_density"] for rec in chosen],
+            axes[2].plot([rec["n"] for rec in chosen], [-rec["metrics"]["post_shock_density_error"] for rec in chosen],
                          marker + "-", label=f"{viscosity} viscosity")
-    axes[2].axhline(64, color="k", lw=1, label="exact 64")
-    axes[2].set(xscale="log", xlabel="n (particles per unit length)", ylabel="post-shock density (0.1-0.8 R_s)",
-                title="Noh 3D: post-shock density against resolution")
+    n_all = np.array(sorted({rec["n"] for rec in records}), dtype=float)
+    first = min(records, key=lambda rec: (rec["n"], rec["viscosity"] != "reconstructed"))
+    axes[2].plot(n_all, -first["metrics"]["post_shock_density_error"] * first["n"] / n_all, "k:", lw=1,
+                 label="1 / n")
+    axes[2].set(xscale="log", yscale="log", xlabel="n (particles per unit length)",
+                ylabel="1 - (post-shock density) / 64", title="Noh 3D: post-shock density error against resolution")
     axes[2].legend(fontsize=8)
     device = {f"{rec['backend']}/{rec['device']}/{rec['precision']}" for rec in records}
     fig.suptitle(f"Noh implosion 3D ({', '.join(sorted(device))})", fontsize=10)

@@ -21,6 +21,8 @@ and 3D) cut to the ball. Metrics, with R_s = t/3:
 * ``post_shock_density``: the mean particle density over r_in R_s < r < r_out R_s (default 0.1, 0.8: away
   from the centre, where SPH's "wall heating" leaves a density dip, and from the smeared shock);
   ``post_shock_density_exact`` (4, 16, 64) and ``post_shock_density_error`` (relative);
+* ``post_shock_speed_rms`` (over v0) and ``post_shock_density_scatter`` (std / mean) in the same shell: the
+  noise of a state that should rest at uniform density;
 * ``shock_radius``: the shock in the velocity profile: going outward from the centre, the radius where the
   binned mean radial speed |v_r| first reaches v0/2 (linear interpolation between bins of width 0.5/n);
   ``shock_radius_error`` relative to R_s;
@@ -119,6 +121,9 @@ def noh_metrics(data: dict, time: float, gamma: float, dim: int, s: dict, bin_wi
     rho2, _, _ = noh_solution.noh_post_shock(gamma, dim, 1.0, v0)
     shell = (r > s["r_in"] * r_s) & (r < s["r_out"] * r_s)
     post = float(np.mean(rho[shell])) if np.any(shell) else float("nan")
+    # the noise of the post-shock state: the gas should rest (v = 0) at uniform density
+    speed_rms = float(np.sqrt(np.mean(np.sum(vel[shell] ** 2, axis=1)))) / v0 if np.any(shell) else float("nan")
+    density_scatter = float(np.std(rho[shell]) / post) if np.any(shell) else float("nan")
     centres, mean_vr = radial_profile(r, v_r, bin_width, 3.0 * r_s)
     fast = np.flatnonzero(~(np.abs(mean_vr) < 0.5 * v0))  # NaN (empty bins) count as "not at rest"
     radius = float("nan")
@@ -131,6 +136,7 @@ def noh_metrics(data: dict, time: float, gamma: float, dim: int, s: dict, bin_wi
     return {
         "post_shock_density": post, "post_shock_density_exact": float(rho2),
         "post_shock_density_error": post / rho2 - 1.0,
+        "post_shock_speed_rms": speed_rms, "post_shock_density_scatter": density_scatter,
         "shock_radius": radius, "shock_radius_exact": r_s, "shock_radius_error": radius / r_s - 1.0,
         "L1_density_relative": float(np.mean(np.abs(rho[near] - rho_exact) / rho_exact)),
         "n_metric": int(shell.sum()),
