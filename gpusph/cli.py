@@ -135,7 +135,8 @@ def _bench(args) -> int:
         paths = report.write_results(args.out, "terms", records)
         print(report.table(records, [("backend", "backend", ""), ("device", "device", ""),
                                      ("precision", "precision", ""), ("terms", "terms", ""),
-                                     ("N", "n_particles", "d"), ("force pass ms", "force_pass_ms", ".2f")]))
+                                     ("N", "n_particles", "d"), ("density pass ms", "density_pass_ms", ".2f"),
+                                     ("force pass ms", "force_pass_ms", ".2f")]))
     else:
         from .bench.compare import plot_compare, run_compare
 

@@ -47,14 +47,17 @@ def run_formulations(n: int = 24, dim: int = 3, backend: str | None = None, devi
 
 
 TERMS = [("no viscosity", dict(viscosity=False)), ("viscosity", dict()), ("viscosity + Balsara", dict(balsara=True)),
-         ("viscosity + conduction", dict(conduction=True)), ("energy formulation", dict(formulation="energy")),
+         ("viscosity + conduction", dict(conduction=True)),
+         ("viscosity + reconstruction", dict(viscosity_reconstruction=True)),
+         ("energy formulation", dict(formulation="energy")),
          ("geometric formulation", dict(formulation="geometric"))]
 
 
 def run_terms(n: int = 20000, backends=("taichi", "warp"), device: str = "cpu", precision: str = "f64",
               repeats: int = 5, rounds: int = 5, log=print) -> list[dict]:
-    """The best of ``rounds`` batches of ``repeats`` force passes per configuration, the configurations
-    interleaved round by round so that a slow spell of a shared machine does not favour one of them."""
+    """The best of ``rounds`` batches of ``repeats`` density passes (with the grid build they need) and force
+    passes per configuration, the configurations interleaved round by round so that a slow spell of a shared
+    machine does not favour one of them."""
     records = []
     for backend in backends:
         sims = {}
@@ -63,17 +66,20 @@ def run_terms(n: int = 20000, backends=("taichi", "warp"), device: str = "cpu", 
             sims[label] = Simulation(particles, domain, Parameters(**overrides), backend=backend, device=device,
                                      precision=precision)
             sims[label]._force_pass()
-        best = {label: float("inf") for label in sims}
+        best = {(label, phase): float("inf") for label in sims for phase in ("density", "force")}
         for _ in range(rounds):
             for label, sim in sims.items():
-                sim.backend.synchronize()
-                start = time.perf_counter()
-                for _ in range(repeats):
-                    sim._force_pass()
-                sim.backend.synchronize()
-                best[label] = min(best[label], (time.perf_counter() - start) / repeats)
+                for phase, run_pass in (("density", sim._density_pass), ("force", sim._force_pass)):
+                    sim.backend.synchronize()
+                    start = time.perf_counter()
+                    for _ in range(repeats):
+                        run_pass()
+                    sim.backend.synchronize()
+                    best[label, phase] = min(best[label, phase], (time.perf_counter() - start) / repeats)
         for label, sim in sims.items():
             records.append({"backend": backend, "device": device, "precision": precision, "terms": label,
-                            "n_particles": sim.n, "force_pass_ms": 1e3 * best[label]})
-            log(f"{backend}/{device}/{precision} {label}: force pass {1e3 * best[label]:.2f} ms")
+                            "n_particles": sim.n, "density_pass_ms": 1e3 * best[label, "density"],
+                            "force_pass_ms": 1e3 * best[label, "force"]})
+            log(f"{backend}/{device}/{precision} {label}: density pass {1e3 * best[label, 'density']:.2f} ms, "
+                f"force pass {1e3 * best[label, 'force']:.2f} ms")
     return records
