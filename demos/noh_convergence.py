@@ -21,6 +21,7 @@ import numpy as np
 
 from gpusph.errors import UserError
 from gpusph.run import run_scene
+from gpusph.scenes.sedov import radial_profile
 
 VISCOSITIES = {"reconstructed": "viscosity_reconstruction=true", "seed": "viscosity_reconstruction=false"}
 SAMPLE = 200_000
@@ -75,11 +76,8 @@ def plot(out: str) -> str:
     for ax, viscosity in zip(axes[:2], ("seed", "reconstructed")):
         for rec in (r for r in records if r["viscosity"] == viscosity):
             sample = np.load(os.path.join(out, f"noh3d_n{rec['n']}_{viscosity}.npz"))
-            edges = np.linspace(0, 0.5, 101)
-            which = np.digitize(sample["r"], edges) - 1
-            mean = np.array([sample["rho"][which == k].mean() if np.any(which == k) else np.nan
-                             for k in range(len(edges) - 1)])
-            ax.plot(0.5 * (edges[1:] + edges[:-1]), mean, "-", color=colour_of[rec["n"]],
+            centres, mean = radial_profile(sample["r"], sample["rho"], 0.005, 0.5)
+            ax.plot(centres, mean, "-", color=colour_of[rec["n"]],
                     label=f"n = {rec['n']} ({rec['n_particles']:.2g} particles): {rec['metrics']['post_shock_density']:.1f}")
         ax.plot(r_ref, rho_ref, "k-", lw=1.2, label="exact")
         ax.axvspan(0.1 * t / 3, 0.8 * t / 3, color="tab:green", alpha=0.1)

@@ -207,7 +207,7 @@ class Simulation:
         self.spare = {name: be.array(kind, self.n) for name, kind in _CARRIED.items()}
         self.arrays.update({name: be.array(kind, self.n) for name, kind in _DERIVED.items()})
         self.arrays["balsara"] = be.from_numpy(REAL_ARRAY, np.ones(self.n))
-        rows = self.n if parameters.viscosity_reconstruction else 1  # read only where it is on
+        rows = self.n if self.config.reconstruction and self.config.viscosity else 1  # read only where it is on
         self.arrays.update({name: be.array(VEC_ARRAY, rows) for name in loops.GRADIENT_ROWS})
         self.reduction_levels = self._reduction_tree(self.n_blocks)
         self.dev_params = be.from_numpy(REAL_ARRAY, self.params)
@@ -326,7 +326,8 @@ class Simulation:
         with self._phase("density"):
             k["density_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["entropy_pred"], a["h"], a["rho"],
                               a["grad_h"], a["pressure"], a["c_sound"], a["force_factor"], a["balsara"],
-                              *[a[name] for name in loops.GRADIENT_ROWS], a["status"], a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
+                              *[a[name] for name in loops.GRADIENT_ROWS], a["status"], a["cell_start"],
+                              a["cell_end"], self.dev_params, self.dev_iparams)
         with self._phase("host sync"):
             red = self._partials()
             self.h_loops += float(red[:, loops.R_H_LOOPS].sum())

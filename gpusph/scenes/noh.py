@@ -120,10 +120,12 @@ def noh_metrics(data: dict, time: float, gamma: float, dim: int, s: dict, bin_wi
     r_s = float(noh_solution.noh_shock_radius(time, gamma, v0))
     rho2, _, _ = noh_solution.noh_post_shock(gamma, dim, 1.0, v0)
     shell = (r > s["r_in"] * r_s) & (r < s["r_out"] * r_s)
-    post = float(np.mean(rho[shell])) if np.any(shell) else float("nan")
-    # the noise of the post-shock state: the gas should rest (v = 0) at uniform density
-    speed_rms = float(np.sqrt(np.mean(np.sum(vel[shell] ** 2, axis=1)))) / v0 if np.any(shell) else float("nan")
-    density_scatter = float(np.std(rho[shell]) / post) if np.any(shell) else float("nan")
+    post = speed_rms = density_scatter = float("nan")
+    if np.any(shell):
+        post = float(np.mean(rho[shell]))
+        # the noise of the post-shock state: the gas should rest (v = 0) at uniform density
+        speed_rms = float(np.sqrt(np.mean(np.sum(vel[shell] ** 2, axis=1)))) / v0
+        density_scatter = float(np.std(rho[shell])) / post
     centres, mean_vr = radial_profile(r, v_r, bin_width, 3.0 * r_s)
     fast = np.flatnonzero(~(np.abs(mean_vr) < 0.5 * v0))  # NaN (empty bins) count as "not at rest"
     radius = float("nan")
