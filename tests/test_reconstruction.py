@@ -79,6 +79,18 @@ def test_never_more_dissipation_than_the_raw_jump_and_momentum_conserved(target,
         assert np.max(np.abs(np.array(diag.momentum) - p0)) < 1e-14 * scale_p * 10
 
 
+def test_float32_agrees_with_float64(target):
+    """Single precision compiles (every literal and constant bound to the real type) and gives the same
+    accelerations and heating as double precision, to float32 round-off amplified by the shaken box's h
+    iteration."""
+    particles, domain = shaken_box(3, 8, seed=3)
+    results = {precision: by_id(make_sim(particles, domain, target, precision, viscosity_reconstruction=True)
+                                .particles()) for precision in ("f32", "f64")}
+    for key in ("accel", "dentropy_dt"):
+        scale = np.abs(results["f64"][key]).max()
+        np.testing.assert_allclose(results["f32"][key], results["f64"][key], rtol=0, atol=1e-4 * scale)
+
+
 def test_backends_agree():
     particles, domain = shaken_box(2, 16, seed=11)
     results = [by_id(make_sim(particles, domain, (backend, "cpu"), viscosity_reconstruction=True).particles())

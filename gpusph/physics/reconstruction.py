@@ -44,7 +44,7 @@ def corrected_gradient_row(row_sums, c_x, c_y, c_z, rho):
     col_x = cross(c_y, c_z)
     det = dot(c_x, col_x)
     row = row_sums / rho
-    if det > real(MIN_DETERMINANT) * pow(rho, DIM_REAL):
+    if det > real(MIN_DETERMINANT) * pow(rho, real(DIM_REAL)):
         row = vec3(dot(row_sums, col_x), dot(row_sums, cross(c_z, c_x)), dot(row_sums, cross(c_x, c_y))) / det
     return row
 
