@@ -13,7 +13,10 @@ deficit reaches only a smoothing length inwards; the gas that arrives at the sho
 The viscosity is given the slope-limited reconstructed velocity jump by default (``physics.reconstruction``):
 the seed's raw-jump viscosity acts on every approaching pair, so it heats and brakes the converging inflow
 long before the shock arrives, an error ~ h that dominates in 3D (post-shock density 33 instead of 52 at
-n = 24); ``--set viscosity_reconstruction=false`` runs the seed's scheme.
+n = 24). Artificial conduction is on by default too: with the reconstruction alone the shock heats the
+particles unevenly (most too little, a tail too much; the mean density is right, the particles' entropies
+scatter by 40-60% and do not converge), conduction evens them out. ``--set viscosity_reconstruction=false
+--set conduction=false`` runs the seed's scheme.
 
 Initial conditions: lattice (1D, and ``ic=lattice``) or a tiled periodic glass (``ic=glass``, default in 2D
 and 3D) cut to the ball. Metrics, with R_s = t/3:
@@ -23,8 +26,12 @@ and 3D) cut to the ball. Metrics, with R_s = t/3:
   ``post_shock_density_exact`` (4, 16, 64) and ``post_shock_density_error`` (relative);
 * ``post_shock_speed_rms`` (over v0) and ``post_shock_density_scatter`` (std / mean) in the same shell: the
   noise of a state that should rest at uniform density;
+* ``post_shock_entropy_scatter`` (std of ln A, A = P / rho^gamma) and ``post_shock_entropy_median_error``
+  (median A / A_exact - 1) in the same shell: whether each particle, not only the mean, reaches the
+  post-shock state. A mean density can be right with most particles under-heated and a tail over-heated
+  (the reconstructed viscosity without conduction: ln A scatter 0.5 at n = 96, not falling with n);
 * ``shock_radius``: the shock in the velocity profile: going outward from the centre, the radius where the
-  binned mean radial speed |v_r| first reaches v0/2 (linear interpolation between bins of width 0.5/n);
+  binned mean radial speed |v_r| first reaches v0/2 (linear interpolation between filled bins of width 0.5/n);
   ``shock_radius_error`` relative to R_s;
 * ``L1_density_relative``: particle-mean |rho - rho_exact| / rho_exact over r < 1.5 R_s.
 """
@@ -55,8 +62,15 @@ SETTINGS = {"radius": 1.0, "v0": 1.0, "p_background": 1e-6, "ic": "glass", "glas
             "r_out": 0.8}
 # the viscosity sees the reconstructed velocity jump (physics.reconstruction): the standard viscosity heats
 # the converging cold inflow before the shock reaches it, which in 3D keeps the post-shock density at 33 / 64
-# at n = 24 (52 with the reconstruction); --set viscosity_reconstruction=false gives the seed's scheme
-DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "viscosity_reconstruction": True}
+# at n = 24 (52 with the reconstruction). Conduction (Price 2008; Noh 1987 himself cured wall heating with
+# an artificial heat flux) spreads the shock's heat among the particles: without it the reconstructed
+# scheme heats them unevenly, ln A scatter 0.34 at n = 24 growing to 0.50 at n = 128, against 0.012 with it
+# (and a mean density of 56.0 instead of 52.1 at n = 24). alpha_u = 4 (Price's 1 is the parameter's default): the sweep at n = 24
+# (README, Noh) improves every measure up to 4 (the centre's wall-heating dip is gone: flat density, u =
+# 0.51 throughout) and begins to preheat the inflow beyond it (u ahead of the shock 0.0016 at 4, 0.018 at 8,
+# 0.035 with the seed's viscosity). --set viscosity_reconstruction=false --set conduction=false gives the
+# seed's scheme.
+DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "viscosity_reconstruction": True, "conduction": True, "alpha_u": 4.0}
 GLASS_TILE = {2: 20, 3: 8}
 
 
@@ -118,16 +132,23 @@ def noh_metrics(data: dict, time: float, gamma: float, dim: int, s: dict, bin_wi
         v_r = np.where(r > 0, np.sum(pos * vel, axis=1) / np.where(r > 0, r, 1.0), 0.0)
     v0 = s["v0"]
     r_s = float(noh_solution.noh_shock_radius(time, gamma, v0))
-    rho2, _, _ = noh_solution.noh_post_shock(gamma, dim, 1.0, v0)
+    rho2, _, p2 = noh_solution.noh_post_shock(gamma, dim, 1.0, v0)
     shell = (r > s["r_in"] * r_s) & (r < s["r_out"] * r_s)
-    post = speed_rms = density_scatter = float("nan")
+    post = speed_rms = density_scatter = entropy_scatter = entropy_median_error = float("nan")
     if np.any(shell):
         post = float(np.mean(rho[shell]))
         # the noise of the post-shock state: the gas should rest (v = 0) at uniform density
         speed_rms = float(np.sqrt(np.mean(np.sum(vel[shell] ** 2, axis=1)))) / v0
         density_scatter = float(np.std(rho[shell])) / post
+        # from P and rho, so the same for every formulation's thermal variable
+        log_entropy = np.log(np.maximum(data["pressure"][shell], 1e-300) / rho[shell] ** gamma)
+        entropy_scatter = float(np.std(log_entropy))
+        entropy_median_error = float(np.exp(np.median(log_entropy)) * rho2 ** gamma / p2) - 1.0
     centres, mean_vr = radial_profile(r, v_r, bin_width, 3.0 * r_s)
-    fast = np.flatnonzero(~(np.abs(mean_vr) < 0.5 * v0))  # NaN (empty bins) count as "not at rest"
+    # empty bins (NaN) are left out: the centre's few particles can be farther apart than a bin is wide
+    filled = np.isfinite(mean_vr)
+    centres, mean_vr = centres[filled], mean_vr[filled]
+    fast = np.flatnonzero(np.abs(mean_vr) >= 0.5 * v0)
     radius = float("nan")
     if len(fast) and fast[0] > 0:
         k = fast[0]
@@ -139,6 +160,7 @@ def noh_metrics(data: dict, time: float, gamma: float, dim: int, s: dict, bin_wi
         "post_shock_density": post, "post_shock_density_exact": float(rho2),
         "post_shock_density_error": post / rho2 - 1.0,
         "post_shock_speed_rms": speed_rms, "post_shock_density_scatter": density_scatter,
+        "post_shock_entropy_scatter": entropy_scatter, "post_shock_entropy_median_error": entropy_median_error,
         "shock_radius": radius, "shock_radius_exact": r_s, "shock_radius_error": radius / r_s - 1.0,
         "L1_density_relative": float(np.mean(np.abs(rho[near] - rho_exact) / rho_exact)),
         "n_metric": int(shell.sum()),
