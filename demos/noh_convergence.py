@@ -22,6 +22,7 @@ import sys
 import numpy as np
 
 from gpusph.errors import UserError
+from gpusph.io.diagnostics import atomic_write_text
 from gpusph.run import run_scene
 from gpusph.scenes.sedov import radial_profile
 
@@ -46,16 +47,20 @@ def run_one(n, scheme, args) -> dict:
     record = {key: summary[key] for key in ("n", "n_particles", "steps", "loop_s", "energy_error", "backend",
                                             "device", "precision", "time", "metrics")}
     record["scheme"] = scheme
-    np.savez_compressed(stem + ".npz", r=r[keep].astype(np.float32), rho=data["rho"][keep].astype(np.float32),
-                        v_r=v_r[keep].astype(np.float32), entropy=data["entropy"][keep].astype(np.float32))
-    with open(stem + ".json", "w") as f:
-        json.dump(record, f, indent=1)
+    # both written atomically: a run interrupted here leaves the old files or the new ones
+    tmp = f"{stem}.npz.tmp-{os.getpid()}"
+    with open(tmp, "wb") as f:
+        np.savez_compressed(f, r=r[keep].astype(np.float32), rho=data["rho"][keep].astype(np.float32),
+                            v_r=v_r[keep].astype(np.float32), entropy=data["entropy"][keep].astype(np.float32))
+    os.replace(tmp, stem + ".npz")
+    atomic_write_text(stem + ".json", json.dumps(record, indent=1))
     m = record["metrics"]
     print(f"n = {n:4d} {scheme:24s} {record['n_particles']:9d} particles: post-shock density "
           f"{m['post_shock_density']:.2f} / 64 ({100 * m['post_shock_density_error']:+.1f}%), shock radius "
           f"{100 * m['shock_radius_error']:+.1f}%, rms speed {m['post_shock_speed_rms']:.3f}, density scatter "
           f"{m['post_shock_density_scatter']:.3f}, ln A scatter {m['post_shock_entropy_scatter']:.3f} (median A "
-          f"{100 * m['post_shock_entropy_median_error']:+.1f}%), energy error {record['energy_error']:.1e}; {record['steps']} steps "
+          f"{100 * m['post_shock_entropy_median_error']:+.1f}%), energy error {record['energy_error']:.1e}; "
+          f"{record['steps']} steps "
           f"in {record['loop_s']:.1f} s", flush=True)
     return record
 

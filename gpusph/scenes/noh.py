@@ -14,8 +14,8 @@ The viscosity is given the slope-limited reconstructed velocity jump by default 
 the seed's raw-jump viscosity acts on every approaching pair, so it heats and brakes the converging inflow
 long before the shock arrives, an error ~ h that dominates in 3D (post-shock density 33 instead of 52 at
 n = 24). Artificial conduction is on by default too: with the reconstruction alone the shock heats the
-particles unevenly (most too little, a tail too much; the mean density is right, the particles' entropies
-scatter by 40-60% and do not converge), conduction evens them out. ``--set viscosity_reconstruction=false
+particles unevenly (most too little, a tail too much: the mean density comes out close, but the particles'
+entropies scatter by 40-60% and do not converge); conduction evens them out. ``--set viscosity_reconstruction=false
 --set conduction=false`` runs the seed's scheme.
 
 Initial conditions: lattice (1D, and ``ic=lattice``) or a tiled periodic glass (``ic=glass``, default in 2D
@@ -65,11 +65,11 @@ SETTINGS = {"radius": 1.0, "v0": 1.0, "p_background": 1e-6, "ic": "glass", "glas
 # at n = 24 (52 with the reconstruction). Conduction (Price 2008; Noh 1987 himself cured wall heating with
 # an artificial heat flux) spreads the shock's heat among the particles: without it the reconstructed
 # scheme heats them unevenly, ln A scatter 0.34 at n = 24 growing to 0.50 at n = 128, against 0.012 with it
-# (and a mean density of 56.0 instead of 52.1 at n = 24). alpha_u = 4 (Price's 1 is the parameter's default): the sweep at n = 24
-# (README, Noh) improves every measure up to 4 (the centre's wall-heating dip is gone: flat density, u =
-# 0.51 throughout) and begins to preheat the inflow beyond it (u ahead of the shock 0.0016 at 4, 0.018 at 8,
-# 0.035 with the seed's viscosity). --set viscosity_reconstruction=false --set conduction=false gives the
-# seed's scheme.
+# (and a mean density of 56.0 instead of 52.1 at n = 24). alpha_u = 4 (the parameter's default is Price's
+# 1): the sweep at n = 24 (README, Noh) improves every measure up to 4 (the centre's wall-heating dip is
+# gone: flat density, u = 0.51 throughout) and begins to preheat the inflow beyond it (u ahead of the shock
+# 0.0016 at 4, 0.018 at 8, 0.035 with the seed's viscosity). --set viscosity_reconstruction=false
+# --set conduction=false gives the seed's scheme.
 DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "viscosity_reconstruction": True, "conduction": True, "alpha_u": 4.0}
 GLASS_TILE = {2: 20, 3: 8}
 
