@@ -207,7 +207,7 @@ class Simulation:
         self.spare = {name: be.array(kind, self.n) for name, kind in _CARRIED.items()}
         self.arrays.update({name: be.array(kind, self.n) for name, kind in _DERIVED.items()})
         self.arrays["balsara"] = be.from_numpy(REAL_ARRAY, np.ones(self.n))
-        rows = self.n if self.config.reconstruction and self.config.viscosity else 1  # read only where it is on
+        rows = self.n if self.config.uses_reconstruction else 1  # read only where it is on
         self.arrays.update({name: be.array(VEC_ARRAY, rows) for name in loops.GRADIENT_ROWS})
         self.reduction_levels = self._reduction_tree(self.n_blocks)
         self.dev_params = be.from_numpy(REAL_ARRAY, self.params)

@@ -40,6 +40,11 @@ class KernelConfig:
     alpha_switch: bool = False
     reconstruction: bool = False
 
+    @property
+    def uses_reconstruction(self) -> bool:
+        """The viscosity's reconstruction only acts where there is a viscosity to give the jump to."""
+        return bool(self.reconstruction and self.viscosity)
+
     def key(self) -> str:
         return hashlib.sha1(repr(astuple(self)).encode()).hexdigest()[:12]
 
@@ -73,7 +78,7 @@ def configuration_constants(config: KernelConfig) -> dict[str, Any]:
         "USE_CONDUCTION": bool(config.conduction),
         "USE_COOLING": config.cooling != "none",
         "USE_ALPHA_SWITCH": bool(config.alpha_switch and config.viscosity),
-        "USE_RECONSTRUCTION": bool(config.reconstruction and config.viscosity),
+        "USE_RECONSTRUCTION": config.uses_reconstruction,
         "FORMULATION": formulations.FORMULATIONS.index(config.formulation),
         "KERNEL_NORM": float(norm[config.dim]),
         "UNIT_BALL_VOLUME_D": float(kernels.UNIT_BALL_VOLUME[config.dim]),
