@@ -20,7 +20,7 @@ import numpy as np
 
 from gpusph.analytic import kh as kh_solution
 from gpusph.errors import UserError
-from gpusph.io.diagnostics import write_json
+from gpusph.io.diagnostics import atomic_path, write_json
 from gpusph.render.particles import render_particles
 from gpusph.run import run_scene
 
@@ -129,9 +129,8 @@ def main(argv=None) -> int:
                  f"{first['parameters']['kernel']}, viscosity switch {first['parameters']['viscosity_switch']}",
                  fontsize=10)
     figure = os.path.join(root, "kh_growth.png")
-    tmp = figure + ".tmp.png"
-    fig.savefig(tmp, dpi=110)
-    os.replace(tmp, figure)
+    with atomic_path(figure) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     write_json(os.path.join(root, "kh_growth.json"), [
         {"name": r["name"], "interface": r["interface"], "n": r["n"], "conduction": r["conduction"],

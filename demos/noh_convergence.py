@@ -22,7 +22,7 @@ import sys
 import numpy as np
 
 from gpusph.errors import UserError
-from gpusph.io.diagnostics import atomic_write_text
+from gpusph.io.diagnostics import atomic_path, atomic_write_text
 from gpusph.run import run_scene
 from gpusph.scenes.sedov import radial_profile
 
@@ -48,11 +48,9 @@ def run_one(n, scheme, args) -> dict:
                                             "device", "precision", "time", "metrics")}
     record["scheme"] = scheme
     # both written atomically: a run interrupted here leaves the old files or the new ones
-    tmp = f"{stem}.npz.tmp-{os.getpid()}"
-    with open(tmp, "wb") as f:
-        np.savez_compressed(f, r=r[keep].astype(np.float32), rho=data["rho"][keep].astype(np.float32),
+    with atomic_path(stem + ".npz") as tmp:
+        np.savez_compressed(tmp, r=r[keep].astype(np.float32), rho=data["rho"][keep].astype(np.float32),
                             v_r=v_r[keep].astype(np.float32), entropy=data["entropy"][keep].astype(np.float32))
-    os.replace(tmp, stem + ".npz")
     atomic_write_text(stem + ".json", json.dumps(record, indent=1))
     m = record["metrics"]
     print(f"n = {n:4d} {scheme:24s} {record['n_particles']:9d} particles: post-shock density "

@@ -8,8 +8,8 @@ accurate) is what a user picks settings from.
 from __future__ import annotations
 
 import itertools
-import os
 
+from ..io.diagnostics import atomic_path
 from ..run import run_scene
 from ..scenes import SCENES
 
@@ -100,10 +100,9 @@ def plot_accuracy(records: list[dict], path: str) -> str:
         ax.set_title(f"{scene} {dim}D (labels: --n)")
         ax.legend(fontsize=6)
         ax.grid(True, which="both", alpha=0.3)
-    tmp = f"{path}.tmp-{os.getpid()}.png"
-    fig.savefig(tmp, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
-    os.replace(tmp, path)
     return path
 
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..analytic import riemann
 from ..errors import UserError
+from ..io.diagnostics import atomic_path
 from ..run import run_scene
 
 _DUMP = """
@@ -123,8 +124,7 @@ def plot_compare(result: dict, path: str) -> str:
     ax.set_title("Sod 1D: gpusph vs PySPH on one machine (labels: n)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    tmp = f"{path}.tmp-{os.getpid()}.png"
-    fig.savefig(tmp, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
-    os.replace(tmp, path)
     return path

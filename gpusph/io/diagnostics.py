@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
@@ -10,20 +11,30 @@ import os
 COLUMNS = ("step", "time", "dt", "E_kin", "E_int", "E_tot", "px", "py", "pz", "mass", "h_max")
 
 
-def atomic_write_text(path: str, text: str) -> None:
-    """Write a text file so that a reader sees the old content or the new one, never a part."""
-    directory = os.path.dirname(os.path.abspath(path))
-    tmp = os.path.join(directory, f".{os.path.basename(path)}.tmp-{os.getpid()}")
+@contextlib.contextmanager
+def atomic_path(path: str):
+    """Yield a temporary name beside ``path`` to write to (same extension, so writers that pick a format or
+    append a suffix by name behave as for ``path``); on success its bytes are made durable and it is moved
+    onto ``path``, on failure it is removed. A reader sees the old file or the new one, never a part."""
+    directory, name = os.path.split(os.path.abspath(path))
+    stem, extension = os.path.splitext(name)
+    tmp = os.path.join(directory, f".{stem}.tmp-{os.getpid()}{extension}")
     try:
-        with open(tmp, "w", newline="") as handle:
-            handle.write(text)
-            handle.flush()
+        yield tmp
+        with open(tmp, "rb") as handle:
             os.fsync(handle.fileno())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.remove(tmp)
         raise
+
+
+def atomic_write_text(path: str, text: str) -> None:
+    """Write a text file so that a reader sees the old content or the new one, never a part."""
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", newline="") as handle:
+            handle.write(text)
 
 
 def write_diagnostics(path: str, rows: list[dict]) -> None:

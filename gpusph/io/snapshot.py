@@ -15,7 +15,7 @@ back to ``str``.  yt merges the ``/Parameters`` attributes into the header
 dict, so parameter names may not shadow Header attributes.
 
 Writes are atomic: the file is written to a hidden temporary in the target
-directory and moved into place with ``os.replace``, so a reader never sees
+directory and moved into place with ``os.replace`` (``io.diagnostics.atomic_path``), so a reader never sees
 a half-written snapshot and a failed rewrite leaves the old file intact.
 """
 
@@ -23,6 +23,8 @@ import os
 
 import h5py
 import numpy as np
+
+from .diagnostics import atomic_path
 
 __all__ = ["write_snapshot", "read_snapshot", "snapshot_name"]
 
@@ -157,30 +159,18 @@ def write_snapshot(path, *, time, box_size, dim, coordinates, velocities, ids, m
         _check_parameter(key, value, header)
 
     path = os.fspath(path)
-    directory, name = os.path.split(os.path.abspath(path))
-    tmp = os.path.join(directory, f".{name}.tmp-{os.getpid()}")
-    try:
-        with h5py.File(tmp, "w") as f:
-            hdr = f.create_group("Header")
-            for key, value in header.items():
-                hdr.attrs[key] = _attr(value)
-            if parameters:
-                par = f.create_group("Parameters")
-                for key, value in parameters.items():
-                    par.attrs[key] = _attr(value)
-            part = f.create_group("PartType0")
-            for key, arr in datasets.items():
-                part.create_dataset(key, data=arr)
-            part["SmoothingLength"].attrs["convention"] = _attr(SMOOTHING_LENGTH_CONVENTION)
-        with open(tmp, "rb") as fh:  # make the bytes durable before the rename
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.remove(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
+        hdr = f.create_group("Header")
+        for key, value in header.items():
+            hdr.attrs[key] = _attr(value)
+        if parameters:
+            par = f.create_group("Parameters")
+            for key, value in parameters.items():
+                par.attrs[key] = _attr(value)
+        part = f.create_group("PartType0")
+        for key, arr in datasets.items():
+            part.create_dataset(key, data=arr)
+        part["SmoothingLength"].attrs["convention"] = _attr(SMOOTHING_LENGTH_CONVENTION)
 
 
 def _attr_value(value):

@@ -6,6 +6,8 @@ import os
 
 import numpy as np
 
+from ..io.diagnostics import atomic_path
+
 
 def render_particles(positions: np.ndarray, values: np.ndarray, path: str, label: str = "density",
                      window_size=(1000, 600), point_size: float = 6.0, clim=None, camera=None) -> str:
@@ -23,8 +25,7 @@ def render_particles(positions: np.ndarray, values: np.ndarray, path: str, label
         plotter.view_xy()
     else:
         plotter.view_isometric()
-    tmp = f"{path}.tmp-{os.getpid()}.png"
-    plotter.screenshot(tmp)
+    with atomic_path(path) as tmp:
+        plotter.screenshot(tmp)
     plotter.close()
-    os.replace(tmp, path)
     return path

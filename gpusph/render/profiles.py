@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
+
+from ..io.diagnostics import atomic_path
 
 
 def plot_profiles(x: np.ndarray, fields: dict, reference_x: np.ndarray, reference: dict, path: str,
@@ -28,8 +28,7 @@ def plot_profiles(x: np.ndarray, fields: dict, reference_x: np.ndarray, referenc
     np.atleast_1d(axes)[0].legend(loc="best", fontsize=8)
     if title:
         fig.suptitle(title, fontsize=10)
-    tmp = f"{path}.tmp-{os.getpid()}.png"
-    fig.savefig(tmp, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
-    os.replace(tmp, path)
     return path

@@ -15,6 +15,7 @@ import os
 import numpy as np
 
 from ..grid import Domain
+from ..io.diagnostics import atomic_path
 
 
 def cache_dir() -> str:
@@ -50,9 +51,8 @@ def glass(dim: int, per_side: int, seed: int = 0) -> np.ndarray:
         return np.load(path)
     positions = relax_glass(dim, per_side, seed)
     os.makedirs(cache_dir(), exist_ok=True)
-    tmp = f"{path}.tmp-{os.getpid()}.npy"
-    np.save(tmp, positions)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        np.save(tmp, positions)
     return positions
 
 
