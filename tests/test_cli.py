@@ -66,6 +66,8 @@ def test_rerun_into_own_output_is_allowed_but_foreign_files_are_kept(tmp_path):
     (["run", "sod", "--set", "gamma"], "KEY=VALUE"),
     (["run", "sod", "--set", "colour=blue"], "unknown key"),
     (["run", "sod", "--set", "gamma=0.5"], "gamma must be > 1"),
+    (["run", "noh", "--set", "alpha_u=abc"], "expected a float"),
+    (["run", "sod", "--set", "conduction=2"], "expected a bool"),
     (["run", "sod", "--dim", "2"], "invalid choice"),
     (["run", "sod", "--backend", "cupy"], "invalid choice"),
     (["run", "sod", "--t-end", "-1"], "--t-end"),

@@ -28,6 +28,9 @@ class Setup:
 
 
 PARAMETER_KEYS = tuple(f.name for f in fields(Parameters))
+# the type each parameter's --set value must have: its default's (n_neighbours, None by default, is a number)
+PARAMETER_DEFAULTS = {key: getattr(Parameters(), key) for key in PARAMETER_KEYS}
+PARAMETER_DEFAULTS["n_neighbours"] = 0.0
 
 
 def parse_value(text: str):
@@ -57,19 +60,20 @@ def parse_settings(pairs, scene_settings: dict) -> tuple[dict, dict]:
         if key == "viscosity" and value == "none":  # the issue's spelling of "no artificial viscosity"
             value = False
         if key in PARAMETER_KEYS:
-            physics[key] = value
+            physics[key] = typed_value(key, value, PARAMETER_DEFAULTS[key], text)
         elif key in scene_settings:
-            default = scene_settings[key]
-            if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
-                value = float(value)
-            if type(value) is not type(default):
-                raise UserError(f"--set {key}: expected a {type(default).__name__}, got '{text}'")
-            scene[key] = value
+            scene[key] = typed_value(key, value, scene_settings[key], text)
         else:
             known = ", ".join(sorted(PARAMETER_KEYS + tuple(scene_settings)))
             raise UserError(f"--set: unknown key '{key}' (known: {known})")
-    for key, value in physics.items():
-        expected = {f.name: f.type for f in fields(Parameters)}[key]
-        if "float" in str(expected) and isinstance(value, int) and not isinstance(value, bool):
-            physics[key] = float(value)
     return physics, scene
+
+
+def typed_value(key: str, value, default, text: str):
+    """``value`` as the type of ``default`` (an int where a float is expected becomes a float), else a
+    UserError: a parameter and a scene setting are checked alike."""
+    if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if type(value) is not type(default):
+        raise UserError(f"--set {key}: expected a {type(default).__name__}, got '{text}'")
+    return value
