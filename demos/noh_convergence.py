@@ -146,6 +146,14 @@ def plot(out: str) -> str:
     axes[1, 2].axvspan(0.1 * t / 3, 0.8 * t / 3, color="tab:green", alpha=0.1)
     axes[1, 2].set(xlim=(0, 0.3), ylim=(0, 4), xlabel="r", ylabel="A / A_exact (every 4th sampled particle)",
                    title="particle entropies at the largest n")
+    # the runs' n as plain tick labels (log axes would print 3x10^1), leaving out one too close to the last
+    ticks = [n_all[0]]
+    for n in n_all[1:]:
+        if n > 1.15 * ticks[-1]:
+            ticks.append(n)
+    for ax in axes[1, :2]:
+        ax.set_xticks(ticks, [f"{n:g}" for n in ticks])
+        ax.set_xticks([], minor=True)
     for ax in axes[1]:
         ax.legend(fontsize=7)
     device = {f"{rec['backend']}/{rec['device']}/{rec['precision']}" for rec in records}
