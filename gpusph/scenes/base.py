@@ -7,6 +7,7 @@ A scene module defines ``NAME``, ``DESCRIPTION``, ``RESOLUTION_HELP`` (what ``--
 
 from __future__ import annotations
 
+import typing
 from dataclasses import dataclass, field, fields
 from typing import Callable
 
@@ -28,9 +29,17 @@ class Setup:
 
 
 PARAMETER_KEYS = tuple(f.name for f in fields(Parameters))
-# the type each parameter's --set value must have: its default's (n_neighbours, None by default, is a number)
-PARAMETER_DEFAULTS = {key: getattr(Parameters(), key) for key in PARAMETER_KEYS}
-PARAMETER_DEFAULTS["n_neighbours"] = 0.0
+
+
+def declared_type(hint) -> type:
+    """The type a --set value must have for a field annotated ``hint``: ``float`` for ``float | None`` (an
+    optional parameter, such as n_neighbours, is given a value, never None)."""
+    options = [arg for arg in typing.get_args(hint) if arg is not type(None)]
+    return options[0] if options else hint
+
+
+PARAMETER_TYPES = {key: declared_type(hint) for key, hint in typing.get_type_hints(Parameters).items()
+                   if key in PARAMETER_KEYS}
 
 
 def parse_value(text: str):
@@ -60,20 +69,20 @@ def parse_settings(pairs, scene_settings: dict) -> tuple[dict, dict]:
         if key == "viscosity" and value == "none":  # the issue's spelling of "no artificial viscosity"
             value = False
         if key in PARAMETER_KEYS:
-            physics[key] = typed_value(key, value, PARAMETER_DEFAULTS[key], text)
+            physics[key] = typed_value(key, value, PARAMETER_TYPES[key], text)
         elif key in scene_settings:
-            scene[key] = typed_value(key, value, scene_settings[key], text)
+            scene[key] = typed_value(key, value, type(scene_settings[key]), text)
         else:
             known = ", ".join(sorted(PARAMETER_KEYS + tuple(scene_settings)))
             raise UserError(f"--set: unknown key '{key}' (known: {known})")
     return physics, scene
 
 
-def typed_value(key: str, value, default, text: str):
-    """``value`` as the type of ``default`` (an int where a float is expected becomes a float), else a
-    UserError: a parameter and a scene setting are checked alike."""
-    if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+def typed_value(key: str, value, expected: type, text: str):
+    """``value`` as an ``expected`` (an int where a float is expected becomes a float), else a UserError: a
+    parameter (its declared type) and a scene setting (its default's type) are checked alike."""
+    if expected is float and isinstance(value, int) and not isinstance(value, bool):
         value = float(value)
-    if type(value) is not type(default):
-        raise UserError(f"--set {key}: expected a {type(default).__name__}, got '{text}'")
+    if type(value) is not expected:
+        raise UserError(f"--set {key}: expected a {expected.__name__}, got '{text}'")
     return value
