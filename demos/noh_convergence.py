@@ -24,6 +24,7 @@ import numpy as np
 from gpusph.errors import UserError
 from gpusph.io.diagnostics import atomic_path, atomic_write_text
 from gpusph.run import run_scene
+from gpusph.scenes import noh as noh_scene
 from gpusph.scenes.sedov import radial_profile
 
 # every scheme names both switches, so the scene's defaults do not leak into the comparison
@@ -33,6 +34,7 @@ SCHEMES = {
     "reconstructed-conduction": ["viscosity_reconstruction=true", "conduction=true"],
 }
 SAMPLE = 200_000
+GAMMA = noh_scene.DEFAULT_PARAMETERS["gamma"]  # every scheme keeps the scene's gamma
 
 
 def run_one(n, scheme, args) -> dict:
@@ -82,9 +84,9 @@ def load_records(out: str) -> list:
 
 
 def shell_of(r, record):
-    """The scene's metric shell, 0.1 R_s < r < 0.8 R_s (R_s = t/3)."""
-    r_s = record["time"] / 3.0
-    return (r > 0.1 * r_s) & (r < 0.8 * r_s)
+    """The scene's metric shell (``scenes.noh.metric_shell``) at the record's time."""
+    r_lo, r_hi = noh_scene.metric_shell(record["time"], GAMMA, noh_scene.SETTINGS)
+    return (r > r_lo) & (r < r_hi)
 
 
 def plot(out: str) -> str:
@@ -102,16 +104,17 @@ def plot(out: str) -> str:
     colour_of = {n: c for n, c in zip(sorted({rec["n"] for rec in records}), colours)}
     t = records[0]["time"]
     r_ref = np.linspace(1e-4, 0.5, 1000)
-    rho_ref, _, p_ref = noh_solution.noh_solution(r_ref, t, 5.0 / 3.0, 3, 1.0, 1.0)
-    rho2, _, p2 = noh_solution.noh_post_shock(5.0 / 3.0, 3)
-    entropy_exact = p2 / rho2 ** (5.0 / 3.0)
+    rho_ref, _, _ = noh_solution.noh_solution(r_ref, t, GAMMA, 3, 1.0, 1.0)
+    rho2, _, p2 = noh_solution.noh_post_shock(GAMMA, 3)
+    entropy_exact = p2 / rho2 ** GAMMA
+    shell = noh_scene.metric_shell(t, GAMMA, noh_scene.SETTINGS)
     for ax, scheme in zip(axes[0], schemes):
         for rec in (r for r in records if r["scheme"] == scheme):
             centres, mean = radial_profile(rec["sample"]["r"], rec["sample"]["rho"], 0.005, 0.5)
             ax.plot(centres, mean, "-", color=colour_of[rec["n"]],
                     label=f"n = {rec['n']} ({rec['n_particles']:.2g} particles): {rec['metrics']['post_shock_density']:.1f}")
         ax.plot(r_ref, rho_ref, "k-", lw=1.2, label="exact")
-        ax.axvspan(0.1 * t / 3, 0.8 * t / 3, color="tab:green", alpha=0.1)
+        ax.axvspan(*shell, color="tab:green", alpha=0.1)
         ax.set(xlim=(0, 0.5), ylim=(0, 75), xlabel="r", ylabel="mean density", title=f"{scheme}: binned mean density")
         ax.legend(fontsize=7)
     markers = dict(zip(SCHEMES, "sod"))
@@ -143,7 +146,7 @@ def plot(out: str) -> str:
                    ylabel="std of ln A over the shell's particles",
                    title="per particle: entropy scatter (0 exact)")
     axes[1, 2].axhline(1.0, color="k", lw=1)
-    axes[1, 2].axvspan(0.1 * t / 3, 0.8 * t / 3, color="tab:green", alpha=0.1)
+    axes[1, 2].axvspan(*shell, color="tab:green", alpha=0.1)
     axes[1, 2].set(xlim=(0, 0.3), ylim=(0, 4), xlabel="r", ylabel="A / A_exact (every 4th sampled particle)",
                    title="particle entropies at the largest n")
     # the runs' n as plain tick labels (log axes would print 3x10^1), leaving out one too close to the last

@@ -123,6 +123,13 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
                  compare=compare, info={"n_particles": n_total})
 
 
+def metric_shell(time: float, gamma: float, s: dict) -> tuple[float, float]:
+    """The radii r_in R_s and r_out R_s between which the post-shock state is measured (R_s the exact shock
+    radius at ``time``): away from the centre and from the smeared shock."""
+    r_s = float(noh_solution.noh_shock_radius(time, gamma, s["v0"]))
+    return s["r_in"] * r_s, s["r_out"] * r_s
+
+
 def noh_metrics(data: dict, time: float, gamma: float, dim: int, s: dict, bin_width: float) -> dict:
     if time <= 0:
         return {}
@@ -133,7 +140,8 @@ def noh_metrics(data: dict, time: float, gamma: float, dim: int, s: dict, bin_wi
     v0 = s["v0"]
     r_s = float(noh_solution.noh_shock_radius(time, gamma, v0))
     rho2, _, p2 = noh_solution.noh_post_shock(gamma, dim, 1.0, v0)
-    shell = (r > s["r_in"] * r_s) & (r < s["r_out"] * r_s)
+    r_lo, r_hi = metric_shell(time, gamma, s)
+    shell = (r > r_lo) & (r < r_hi)
     post = speed_rms = density_scatter = entropy_scatter = entropy_median_error = float("nan")
     if np.any(shell):
         post = float(np.mean(rho[shell]))
