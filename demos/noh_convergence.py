@@ -68,10 +68,18 @@ def run_one(n, scheme, args) -> dict:
 def load_records(out: str) -> list:
     records = []
     for path in sorted(glob.glob(os.path.join(out, "noh3d_n*_*.json"))):
-        with open(path) as f:
-            record = json.load(f)
-        record.setdefault("scheme", record.get("viscosity"))  # runs saved before the scheme had a name
-        sample = np.load(os.path.join(out, f"noh3d_n{record['n']}_{record['scheme']}.npz"))
+        try:
+            with open(path) as f:
+                record = json.load(f)
+            record.setdefault("scheme", record.get("viscosity"))  # runs saved before the scheme had a name
+            if record["scheme"] not in SCHEMES:
+                raise ValueError(f"unknown scheme {record['scheme']!r}")
+            missing = {"n", "n_particles", "time", "metrics", "backend", "device", "precision"} - set(record)
+            if missing:
+                raise ValueError(f"no {', '.join(sorted(missing))}")
+            sample = np.load(os.path.join(out, f"noh3d_n{record['n']}_{record['scheme']}.npz"))
+        except (OSError, ValueError, KeyError) as exc:  # a file this demo did not write, or a lost sample
+            raise UserError(f"{path}: not a readable run of this demo ({exc})") from None
         record["sample"] = {key: sample[key] for key in sample.files}
         if "post_shock_entropy_scatter" not in record["metrics"]:  # older runs: from the sample (entropy formulation)
             shell = shell_of(record["sample"]["r"], record)
