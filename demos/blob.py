@@ -2,12 +2,11 @@
 
     python demos/blob.py                          # n = 6 (66,673 particles), t = 4 tau_KH, CPU, f64 (2-4 min)
     python demos/blob.py --compare-conduction     # the same with and without artificial conduction (Price 2008)
-    python demos/blob.py --set mach=10            # the seed's Mach 10 case
+    python demos/blob.py --set mach=10            # the Mach 10 case of Springel's lecture notes
     python demos/blob.py --device cuda --precision f32 --n 16 --compare-conduction   # 1.3M particles
 
-Measured on the 2-core CPU machine (Taichi, f64, n = 6, the CPU shared with another job): 540 steps in 224 s
-(standard) and 418 steps in 184 s (conduction); surviving fraction at 1, 2, 3, 4 tau_KH: 0.49, 0.37, 0.33,
-0.41 without conduction, 0.18, 0.00, 0.00, 0.00 with it (0.89 at t = 0 in both: see gpusph/scenes/blob.py).
+The measured surviving fractions and run times are in docs/results.md, "Blob" (the value at t = 0 is below 1:
+see gpusph/scenes/blob.py).
 
 Each run writes its snapshots (every 0.1 tau_KH) and diagnostics.csv to demos/output/blob_3d/standard/ (or
 .../conduction/); the demo writes demos/output/blob_3d/blob_mass.png (Agertz's surviving cloud fraction,

@@ -47,7 +47,7 @@ def main(argv=None) -> int:
         print(f"gresho demo: error: {exc}", file=sys.stderr)
         return 2
     n_best, l1_best, summary = results[-1]
-    data = summary["simulation"].particles()
+    data = summary.particles
     pos, vel = data["pos"], data["vel"]
     r, v_phi = gresho_solution.azimuthal_velocity(pos[:, 0], pos[:, 1], vel[:, 0], vel[:, 1], (0.5, 0.5))
     r_ref = np.linspace(0.0, 0.7, 1401)

@@ -24,7 +24,7 @@ from gpusph.io.diagnostics import atomic_path, write_json
 from gpusph.render.particles import render_particles
 from gpusph.run import run_scene
 
-# The fit window of ln M(t): from 1.5x the seed (past the initial dephasing of the seed, which is not an
+# The fit window of ln M(t): from 1.5x the seeded amplitude (past the initial dephasing of the perturbation, not an
 # eigenmode) to 0.04: the linear theory holds while the layer's displacement M / sigma stays well below its
 # width L = 0.025 (M = 0.04 is a displacement of 0.014 = 0.6 L at sigma = 2.82).
 FIT_LOW, FIT_HIGH = 0.015, 0.04
@@ -114,7 +114,7 @@ def main(argv=None) -> int:
     growth.legend(fontsize=6.5, loc="upper left")
     for i, run in enumerate(runs):
         ax = fig.add_subplot(grid[0, 1 + i])
-        data = run["summary"]["simulation"].particles()
+        data = run["summary"].particles
         ax.imshow(binned_density(data, min(run["n"], 512)), origin="lower", extent=(0, 1, 0, 1),
                   cmap="viridis", vmin=0.9, vmax=2.1, interpolation="nearest")
         ax.set_aspect("equal")
@@ -139,7 +139,7 @@ def main(argv=None) -> int:
          "M": r["M"].tolist(), "energy_error": r["summary"]["energy_error"], "steps": r["summary"]["steps"],
          "loop_s": r["summary"]["loop_s"], "backend": r["summary"]["backend"], "device": r["summary"]["device"],
          "precision": r["summary"]["precision"], "parameters": r["summary"]["parameters"]} for r in runs])
-    last = runs[-1]["summary"]["simulation"].particles()
+    last = runs[-1]["summary"].particles
     render = render_particles(last["pos"], last["rho"], os.path.join(root, "kh_particles.png"), camera="xy",
                               window_size=(800, 760), point_size=2)
     print(f"wrote {figure} and {render}")

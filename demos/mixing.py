@@ -1,13 +1,14 @@
-"""The seed's mixing Gedankenexperiment, computed with the code's own density estimate, at several resolutions.
+"""Springel's mixing Gedankenexperiment (Springel's 2010/2014 SPH lecture notes), computed with the code's own
+density estimate, at several resolutions.
 
     python demos/mixing.py                   # 3D n = 16, 32, 64 and 1D n = 256 ... 4096 (seconds)
     python demos/mixing.py --dim 3 --n 32 64 128
 
-For each run: the thermal energy of the separated phases (seed: 1), after mixing at fixed entropies (seed:
-(5/8)(9/2)^(2/3) = 1.70) and the entropy change that mixing at constant energy needs (seed: 2.58; the slide
-rounds it to 2.55). Writes demos/output/mixing/: mixing.png (the three numbers against the resolution, with the
-seed's values) and the renders mixing_separated.png (density) and mixing_mixed.png (entropy) of the middle 3D
-resolution (n = 32 by default: its lattice points stay visible).
+For each run: the thermal energy of the separated phases (lecture: 1), after mixing at fixed entropies
+(lecture: (5/8)(9/2)^(2/3) = 1.70) and the entropy change that mixing at constant energy needs (lecture: 2.58;
+the lecture rounds it to 2.55). Writes demos/output/mixing/: mixing.png (the three numbers against the
+resolution, with the lecture's values) and the renders mixing_separated.png (density) and mixing_mixed.png
+(entropy) of the middle 3D resolution (n = 32 by default: its lattice points stay visible).
 """
 
 import argparse
@@ -21,9 +22,9 @@ from gpusph.render.particles import render_particles
 from gpusph.run import run_scene
 
 DEFAULT_NS = {3: [16, 32, 64], 1: [256, 1024, 4096]}
-KEYS = (("E_therm_separated", "E_therm_separated_seed", "E_therm before mixing"),
-        ("E_therm_mixed", "E_therm_mixed_seed", "E_therm after mixing, fixed A"),
-        ("entropy_change", "entropy_change_seed", "Delta S to mix at fixed energy"))
+KEYS = (("E_therm_separated", "E_therm_separated_lecture", "E_therm before mixing"),
+        ("E_therm_mixed", "E_therm_mixed_lecture", "E_therm after mixing, fixed A"),
+        ("entropy_change", "entropy_change_lecture", "Delta S to mix at fixed energy"))
 
 
 def main(argv=None) -> int:
@@ -46,10 +47,11 @@ def main(argv=None) -> int:
                                     precision=args.precision, settings=args.settings, progress=False)
                 m = summary["metrics"]
                 results.setdefault(dim, []).append((n, m, summary))
-                print(f"mixing {dim}D n = {n} ({summary['n_particles']} particles): E_therm {m['E_therm_separated']:.4f} "
-                      f"before (seed 1), {m['E_therm_mixed']:.4f} after mixing (seed {m['E_therm_mixed_seed']:.4f}), "
-                      f"Delta S = {m['entropy_change']:.4f} (seed {m['entropy_change_seed']:.4f}), "
-                      f"A_bar = {m['A_bar']:.4f} ({m['A_bar_seed']:.4f}), mixed density {m['rho_mixed_mean']:.4f}")
+                print(f"mixing {dim}D n = {n} ({summary['n_particles']} particles): E_therm "
+                      f"{m['E_therm_separated']:.4f} before (lecture 1), {m['E_therm_mixed']:.4f} after mixing "
+                      f"(lecture {m['E_therm_mixed_lecture']:.4f}), Delta S = {m['entropy_change']:.4f} (lecture "
+                      f"{m['entropy_change_lecture']:.4f}), A_bar = {m['A_bar']:.4f} ({m['A_bar_lecture']:.4f}), "
+                      f"mixed density {m['rho_mixed_mean']:.4f}")
     except UserError as exc:
         print(f"mixing demo: error: {exc}", file=sys.stderr)
         return 2
@@ -61,12 +63,12 @@ def main(argv=None) -> int:
 
     fig, axes = plt.subplots(1, 3, figsize=(14, 3.9), constrained_layout=True)
     markers = {3: "o-", 1: "s--"}
-    for ax, (key, seed_key, label) in zip(axes, KEYS):
+    for ax, (key, lecture_key, label) in zip(axes, KEYS):
         for dim, rows in sorted(results.items(), reverse=True):
             ns = np.array([n for n, _, _ in rows], dtype=float)
             ax.semilogx(ns, [mm[key] for _, mm, _ in rows], markers[dim], ms=4, label=f"gpusph {dim}D")
-        seed = next(iter(results.values()))[0][1][seed_key]
-        ax.axhline(seed, color="black", lw=1, ls=":", label=f"seed {seed:.3f}")
+        lecture = next(iter(results.values()))[0][1][lecture_key]
+        ax.axhline(lecture, color="black", lw=1, ls=":", label=f"Springel's lecture {lecture:.3f}")
         ax.set_xlabel("n (dense-phase particles per unit length)")
         ax.set_title(label, fontsize=10)
         ax.legend(fontsize=7)
@@ -78,7 +80,7 @@ def main(argv=None) -> int:
 
     if 3 in results:
         n, _, summary = results[3][len(results[3]) // 2]  # the middle resolution: its points are still visible
-        data = summary["simulation"].particles()
+        data = summary.particles
         render_particles(data["pos"], data["rho"], os.path.join(out, "mixing_separated.png"), point_size=5)
         from gpusph.run import build_scene
 

@@ -38,7 +38,7 @@ def main(argv=None) -> int:
             summary = run_scene("noh", dim=dim, n=args.n, backend=args.backend, device=args.device,
                                 precision=args.precision, out=out, settings=args.settings)
             m = summary["metrics"]
-            data = summary["simulation"].particles()
+            data = summary.particles
             runs.append((dim, summary, data))
             print(f"Noh {dim}D: {summary['n_particles']} particles (n = {summary['n']}), post-shock density "
                   f"{m['post_shock_density']:.3f} vs {m['post_shock_density_exact']:.0f} "

@@ -1,6 +1,7 @@
-"""Noh implosion in 3D: convergence of the post-shock state with resolution, for three schemes: the seed's
-viscosity, the reconstructed viscosity alone, and the reconstructed viscosity with artificial conduction
-(the scene's default).
+"""Noh implosion in 3D: convergence of the post-shock state with resolution, for three schemes: ``standard``
+(the Monaghan 1997 signal-velocity viscosity on the raw velocity jump, no conduction: the scheme of Springel's
+lecture notes), ``reconstructed`` (the viscosity on the reconstructed jump) and ``reconstructed-conduction``
+(that viscosity with artificial conduction, the scene's default).
 
     python demos/noh_convergence.py --n 12 24                              # on the CPU (minutes)
     python demos/noh_convergence.py --device cuda --precision f32 --n 48 96 128 --out runs/noh_conv
@@ -25,22 +26,24 @@ from gpusph.errors import UserError
 from gpusph.io.diagnostics import atomic_path, atomic_write_text
 from gpusph.run import run_scene
 from gpusph.scenes import noh as noh_scene
-from gpusph.scenes.sedov import radial_profile
+from gpusph.scenes.common import radial_profile
 
 # every scheme names both switches, so the scene's defaults do not leak into the comparison
 SCHEMES = {
-    "seed": ["viscosity_reconstruction=false", "conduction=false"],
+    "standard": ["viscosity_reconstruction=false", "conduction=false"],
     "reconstructed": ["viscosity_reconstruction=true", "conduction=false"],
     "reconstructed-conduction": ["viscosity_reconstruction=true", "conduction=true"],
 }
 SAMPLE = 200_000
+# the names that runs saved before a scheme was renamed carry
+FORMER_SCHEME_NAMES = {"seed": "standard"}
 GAMMA = noh_scene.DEFAULT_PARAMETERS["gamma"]  # every scheme keeps the scene's gamma
 
 
 def run_one(n, scheme, args) -> dict:
     summary = run_scene("noh", dim=3, n=n, backend=args.backend, device=args.device, precision=args.precision,
                         settings=[*SCHEMES[scheme], *args.settings], progress=False)
-    data = summary["simulation"].particles()
+    data = summary.particles
     pos, vel = data["pos"], data["vel"]
     r = np.sqrt(np.sum(pos * pos, axis=1))
     v_r = np.sum(pos * vel, axis=1) / np.maximum(r, 1e-300)
@@ -72,12 +75,13 @@ def load_records(out: str) -> list:
             with open(path) as f:
                 record = json.load(f)
             record.setdefault("scheme", record.get("viscosity"))  # runs saved before the scheme had a name
+            record["scheme"] = FORMER_SCHEME_NAMES.get(record["scheme"], record["scheme"])
             if record["scheme"] not in SCHEMES:
                 raise ValueError(f"unknown scheme {record['scheme']!r}")
             missing = {"n", "n_particles", "time", "metrics", "backend", "device", "precision"} - set(record)
             if missing:
                 raise ValueError(f"no {', '.join(sorted(missing))}")
-            sample = np.load(os.path.join(out, f"noh3d_n{record['n']}_{record['scheme']}.npz"))
+            sample = np.load(os.path.splitext(path)[0] + ".npz")  # written beside the record
         except (OSError, ValueError, KeyError) as exc:  # a file this demo did not write, or a lost sample
             raise UserError(f"{path}: not a readable run of this demo ({exc})") from None
         record["sample"] = {key: sample[key] for key in sample.files}

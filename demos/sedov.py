@@ -44,7 +44,7 @@ def main(argv=None) -> int:
     except UserError as exc:
         print(f"sedov demo: error: {exc}", file=sys.stderr)
         return 2
-    data = summary["simulation"].particles()
+    data = summary.particles
     m = summary["metrics"]
     s = summary["scene_settings"]
     gamma, dim, t = summary["parameters"]["gamma"], args.dim, summary["time"]

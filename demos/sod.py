@@ -40,7 +40,7 @@ def main(argv=None) -> int:
     except UserError as exc:
         print(f"sod demo: error: {exc}", file=sys.stderr)
         return 2
-    data = summary["simulation"].particles()
+    data = summary.particles
     metrics = summary["metrics"]
     s = summary["scene_settings"]
     gamma = summary["parameters"]["gamma"]

@@ -51,7 +51,7 @@ def main(argv=None) -> int:
     m = summary["metrics"]
     n_dense = setup.info["n_dense"]
     first = snapshot_data(sorted(glob.glob(os.path.join(out, "snapshot_*.hdf5")))[0])[1]
-    last = summary["simulation"].particles()
+    last = summary.particles
 
     import matplotlib
 

@@ -56,7 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     for name, text in (("throughput", "particle-steps per second of a uniform periodic 3D box"),
                        ("accuracy", "run time against error across resolutions and settings, with a Pareto plot"),
                        ("compare", "the Sod tube by gpusph and by PySPH on this machine, time at matched error"),
-                       ("formulations", "the seed's Taylor-Sedov comparison: every formulation on one 3D blast"),
+                       ("formulations", "the Taylor-Sedov comparison of Springel's lecture: every formulation on one 3D blast"),
                        ("terms", "force-pass time with and without each optional term")):
         b = kinds.add_parser(name, help=text, description=text)
         b.add_argument("--backend", default="taichi,warp" if name not in ("compare", "formulations") else
@@ -122,12 +122,15 @@ def _bench(args) -> int:
 
         records = run_formulations(args.n, 3, backends[0], devices[0], precisions[0])
         paths = report.write_results(args.out, "formulations", records)
-        print(report.table(records, [("formulation", "formulation", ""), ("failed", "failed", ""),
+        print(report.table(records, [("formulation", "formulation", ""), ("thermal", "thermal", ""),
                                      ("energy error", "energy_error", "+.2e"),
+                                     ("largest |error|", "max_energy_error", ".2e"),
                                      ("shock radius", "shock_radius", ".4f"), ("R(t)", "shock_radius_exact", ".4f"),
                                      ("radius error", "shock_radius_error", "+.1%"),
-                                     ("peak density", "density_peak", ".2f"), ("L1 density", "L1_density", ".3f"),
-                                     ("wall s", "wall_s", ".1f")]))
+                                     ("peak density", "density_peak", ".2f"),
+                                     ("thermal-step steps", "thermal_limited_steps", "d"),
+                                     ("floored particle-steps", "floored_particle_steps", "d"),
+                                     ("steps", "steps", "d"), ("wall s", "wall_s", ".1f")]))
     elif args.bench == "terms":
         from .bench.formulations import run_terms
 
@@ -202,8 +205,7 @@ def main(argv=None) -> int:
         out = args.out or os.path.join("runs", f"{args.scene}_{dim}d")
         summary = run_scene(args.scene, dim=dim, n=args.n, backend=args.backend, device=args.device,
                             precision=args.precision, t_end=args.t_end, out=out, snap_every=args.snap_every,
-                            settings=args.settings, progress=not args.quiet, max_steps=args.max_steps)
-        summary.pop("simulation")
+                            settings=args.settings, progress=not args.quiet, max_steps=args.max_steps).summary
         summary["out"] = out
         if args.json:
             print(json.dumps(summary, indent=2, default=float))

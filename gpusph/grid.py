@@ -73,3 +73,55 @@ def plan_grid(domain: Domain, cell_target: float, bbox_lo, bbox_hi, max_cells: i
             lower.append(float(bbox_lo[axis])), inv_cell.append(1.0 / cell_open)
             ncell.append(math.floor(extent / cell_open) + 1)
     return GridPlan(tuple(lower), tuple(inv_cell), tuple(ncell))
+
+
+class HashGrid:
+    """The cell list, rebuilt every step: plan the cells, count-sort the particles by cell (atomics only for the
+    per-cell counts; each cell's particles then sorted by their previous index, so the order is reproducible)
+    and physically reorder every carried array by cell.
+
+    ``arrays`` is the simulation's table of device arrays (by field name): the grid keeps its own there."""
+
+    def __init__(self, domain: Domain, backend, launches, arrays: dict, carried: dict[str, str], n: int,
+                 cells_per_h: int):
+        self.domain, self.backend, self.launches, self.arrays = domain, backend, launches, arrays
+        self.carried, self.n, self.cells_per_h = carried, n, cells_per_h
+        self.spare = {f"{name}_out": backend.array(kind, n) for name, kind in carried.items()}
+        arrays["cell_of"] = backend.array("int", n)
+        arrays["order"] = backend.array("int", n)
+        self.capacity = 0
+        self.plan: GridPlan | None = None
+
+    def _ensure_cells(self, ncells: int, scan_block: int) -> None:
+        if ncells <= self.capacity:
+            return
+        capacity = int(ncells * 1.25) + 16
+        for name in ("cell_count", "cell_start", "cell_end", "cell_fill"):
+            self.arrays[name] = self.backend.array("int", capacity)
+        self.arrays["block_sum"] = self.backend.array("int", capacity // scan_block + 2)
+        self.capacity = capacity
+
+    def build(self, h_needed: float, bbox, rows) -> GridPlan:
+        """Cells of ``h_needed / cells_per_h`` over the box (open axes: over ``bbox``); ``rows`` are the
+        run-time parameter rows the grid's geometry is written to and uploaded from."""
+        from .source.grid_loops import SCAN_BLOCK
+
+        plan = plan_grid(self.domain, h_needed / self.cells_per_h, bbox[0], bbox[1], max_cells=max(4 * self.n, 4096))
+        self.plan = plan
+        self._ensure_cells(plan.ncells, SCAN_BLOCK)
+        n_scan = (plan.ncells + SCAN_BLOCK - 1) // SCAN_BLOCK
+        rows.set(h_reach=self.domain.reach, lo_x=plan.lower, inv_cell_x=plan.inv_cell)
+        rows.set_int(ncell_x=plan.ncell, ncells=plan.ncells, nscan_blocks=n_scan)
+        rows.upload()
+        launch, n, nc = self.launches, self.n, plan.ncells
+        launch("zero_cells", nc)
+        launch("cell_index", n)
+        launch("scan_blocks", n_scan)
+        launch("scan_block_sums", 1)
+        launch("scan_finish", nc)
+        launch("scatter", n)
+        launch("sort_cells", nc)
+        launch("reorder", n, **self.spare)
+        for name in self.carried:
+            self.arrays[name], self.spare[f"{name}_out"] = self.spare[f"{name}_out"], self.arrays[name]
+        return plan

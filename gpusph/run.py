@@ -6,7 +6,7 @@ import glob
 import os
 import sys
 import time as wallclock
-from dataclasses import asdict, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -17,6 +17,7 @@ from .io.snapshot import snapshot_name, write_snapshot
 from .scenes import SCENES
 from .scenes.base import parse_settings
 from .simulation import Parameters, Simulation
+from .source.fields import snapshot_names
 
 MARKER = "gpusph_run.json"
 
@@ -36,16 +37,28 @@ def prepare_output(out: str) -> None:
 
 
 def write_particles(path: str, sim: Simulation, data: dict, parameters: dict) -> None:
-    """The snapshot of ``data`` (``sim.particles()`` at ``sim.time``)."""
+    """The snapshot of ``data`` (``sim.particles()`` at ``sim.time``): every field with a snapshot name
+    (``fields.snapshot_names``), floats in the run's precision."""
     d = sim.domain
-    write_snapshot(
-        path, time=sim.time, box_size=tuple(float(s) for s in d.size), dim=d.dim,
-        coordinates=data["pos"].astype(sim.backend.np_real), velocities=data["vel"].astype(sim.backend.np_real),
-        ids=data["ids"], masses=data["mass"].astype(sim.backend.np_real),
-        internal_energy=data["internal_energy"].astype(sim.backend.np_real),
-        density=data["rho"].astype(sim.backend.np_real), smoothing_length=data["h"].astype(sim.backend.np_real),
-        entropy=data["entropy"].astype(sim.backend.np_real), pressure=data["pressure"].astype(sim.backend.np_real),
-        attributes={"Code": "gpusph " + __version__}, parameters=parameters)
+    datasets = {name: data[key] if name == "ParticleIDs" else data[key].astype(sim.backend.np_real)
+                for key, name in snapshot_names().items()}
+    write_snapshot(path, time=sim.time, box_size=tuple(float(s) for s in d.size), dim=d.dim, datasets=datasets,
+                   attributes={"Code": "gpusph " + __version__}, parameters=parameters)
+
+
+@dataclass
+class RunResult:
+    """What a scene's run returns: its JSON-able ``summary`` (also readable by key: ``result["metrics"]``)
+    and the host copy of the final ``particles`` (``Simulation.particles()``)."""
+
+    summary: dict
+    particles: dict
+
+    def __getitem__(self, key: str):
+        return self.summary[key]
+
+    def get(self, key: str, default=None):
+        return self.summary.get(key, default)
 
 
 class Progress:
@@ -99,7 +112,7 @@ def build_scene(scene: str, dim: int | None = None, n: int | None = None, settin
 def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend: str | None = None,
               device: str | None = None, precision: str = "f64", t_end: float | None = None,
               out: str | None = None, snap_every: float | None = None, settings=(), progress: bool = True,
-              max_steps: int | None = None, prepared: tuple | None = None) -> dict:
+              max_steps: int | None = None, prepared: tuple | None = None) -> RunResult:
     """Run a scene; returns a summary (metrics against the reference, timings, conservation). Its
     ``history`` holds (time, metrics) at t = 0 and every snapshot time, with or without ``out``; ``metrics``
     is the last of them. ``prepared``: what ``build_scene`` returned for these arguments, when the caller
@@ -124,7 +137,7 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
     snapshot_parameters = {"Scene": scene, "Backend": sim.backend.name, "Device": sim.backend.device,
                            "Precision": sim.backend.precision, "Gamma": setup.parameters.gamma,
                            "ArtificialViscosityAlpha": setup.parameters.alpha, "Kernel": setup.parameters.kernel,
-                           "Formulation": "entropy (Springel & Hernquist 2002)"}
+                           "Formulation": sim.scheme.DESCRIPTION}
     rows = [sim.initial.row()]
     snapshots = []
     if out:
@@ -132,6 +145,7 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
 
     history = []
     comparing_s = 0.0  # time spent on the comparison with the reference: not part of the run's cost
+    fetched = {}  # the last host copy of the particles, and its time
 
     def on_output(s: Simulation) -> None:
         nonlocal comparing_s
@@ -139,6 +153,7 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
             return
         started = wallclock.perf_counter()
         data = s.particles()
+        fetched.update(time=s.time, data=data)
         if out:
             path = os.path.join(out, snapshot_name(len(snapshots)))
             write_particles(path, s, data, snapshot_parameters)
@@ -170,6 +185,8 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
         **record, "steps": sim.step_count, "time": sim.time, "startup_s": startup, "loop_s": loop_time,
         "particle_steps_per_s": sim.n * sim.step_count / loop_time if loop_time > 0 else None,
         "energy_error": (final.e_tot - initial.e_tot) / scale,
+        "max_energy_error": max(abs(row["E_tot"] - initial.e_tot) for row in rows) / scale,
+        "thermal_limited_steps": sim.thermal_limited_steps, "floored_particle_steps": sim.floored_particle_steps,
         "momentum": list(final.momentum), "snapshots": snapshots,
     }
     if setup.compare is not None:
@@ -178,5 +195,5 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
     if out:
         write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
         write_json(os.path.join(out, MARKER), {**summary, "status": "finished"})
-    summary["simulation"] = sim
-    return summary
+    final = fetched["data"] if fetched.get("time") == sim.time else sim.particles()
+    return RunResult(summary, final)

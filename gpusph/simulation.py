@@ -2,13 +2,12 @@
 
 One step (kick-drift-kick leapfrog with a global Courant time step, as GADGET-2 does it):
 
-    kick_drift   v += a dt/2, A += dA/dt dt/2, x += v dt, predict v and A at t + dt
-    grid         cell of each particle, counting sort, physical reorder by cell
-    density      h iteration on the seed's constraint, rho, f_i, P_i, c_i   (retried on a larger grid if a
-                 particle's h outgrows the cells)
-    force        a_i, dA_i/dt, signal velocities -> local time steps
-    kick         v += a dt/2, A += dA/dt dt/2
-    reduce       conserved quantities, the next dt, the largest h (one small host transfer)
+    kick_drift   v += a dt/2, thermal += rate dt/2, x += v dt, predict v and the thermal variable at t + dt
+    grid         cell of each particle, counting sort, physical reorder by cell        (grid.HashGrid)
+    density      h iteration on the Springel & Hernquist constraint, rho, f_i, P_i, c_i (source.passes)
+    force        a_i, the thermal rate, signal velocities -> local time steps
+    kick         v += a dt/2, thermal += rate dt/2
+    reduce       conserved quantities, the next dt, the largest h (one small host transfer; reduction.py)
 """
 
 from __future__ import annotations
@@ -16,104 +15,127 @@ from __future__ import annotations
 import contextlib
 import math
 import time as wallclock
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from typing import Callable
 
 import numpy as np
 
 from . import backends as backends_pkg
-from .backends import loops
-from .backends.base import Backend, KernelConfig
-from .backends.codegen import INT_ARRAY, REAL_ARRAY, VEC_ARRAY
+from .backends.base import Backend
+from .configuration import FORMULATIONS, KernelConfig, Launches, compile_launches
 from .errors import SimulationError, UserError
-from .grid import Domain, GridPlan, plan_grid
+from .grid import Domain, HashGrid
+from .host import host_binding
 from .physics import kernels
 from .physics.cooling import COOLING_FUNCTIONS
 from .physics.viscosity import VISCOSITY_SWITCHES
-from .physics.formulations import FORMULATIONS
-from .physics.host import host_physics
+from .reduction import ReductionTree
+from .source import fields as table
 
-# Arrays that belong to a particle and move with it when particles are reordered by cell.
-_CARRIED = dict(loops.CARRIED)
-# Arrays recomputed every step from the carried ones.
-_DERIVED = {"rho": REAL_ARRAY, "grad_h": REAL_ARRAY, "pressure": REAL_ARRAY, "c_sound": REAL_ARRAY,
-            "force_factor": REAL_ARRAY, "balsara": REAL_ARRAY, "status": INT_ARRAY, "accel": VEC_ARRAY,
-            "dentropy_dt": REAL_ARRAY, "dt_local": REAL_ARRAY, "div_v": REAL_ARRAY, "cell_of": INT_ARRAY, "order": INT_ARRAY}
+
+THERMAL_COURANT = 0.25  # C_u of the thermal time step where a formulation evolves u
+# a thermal step this far below the Courant step means u falls to zero at a finite rate, which no step
+# prevents (the steps would shrink geometrically): the run stops instead
+THERMAL_STALL = 1.0e-3
+
+
+def _bounded(default, low=None, high=None, open_low=False, open_high=False, choices=None):
+    """A parameter with the values it may take, checked by ``Parameters.check``."""
+    return field(default=default, metadata={"low": low, "high": high, "open_low": open_low,
+                                            "open_high": open_high, "choices": choices})
 
 
 @dataclass
 class Parameters:
-    """Physical and numerical parameters (``--set key=value``)."""
+    """Physical and numerical parameters (``--set key=value``), each declared with its allowed values."""
 
-    gamma: float = 5.0 / 3.0
-    formulation: str = "entropy"  # entropy | energy | energy-hbar | energy-wbar | geometric (see physics.formulations)
-    alpha: float = 1.0  # artificial viscosity (with a switch: each particle's starting value)
-    viscosity_switch: str = "constant"  # constant | morris-monaghan (time-dependent alpha, 1997)
-    alpha_min: float = 0.1
+    gamma: float = _bounded(5.0 / 3.0, low=1.0, open_low=True)
+    formulation: str = _bounded("entropy", choices=FORMULATIONS)  # see gpusph.physics.formulations
+    alpha: float = _bounded(1.0, low=0.0)  # artificial viscosity (with a switch: each particle's starting value)
+    viscosity_switch: str = _bounded("constant", choices=VISCOSITY_SWITCHES)  # morris-monaghan: time-dependent
+    alpha_min: float = _bounded(0.1, low=0.0)
     alpha_max: float = 2.0
-    alpha_decay: float = 0.2  # l of tau = h / (l c), h the support radius
+    alpha_decay: float = _bounded(0.2, low=0.0, open_low=True)  # l of tau = h / (l c), h the support radius
     # the viscosity sees the velocity jump left at the pair midpoint by slope-limited linear reconstruction
     # (Frontiere et al. 2017, Rosswog 2020; see physics.reconstruction) instead of the raw difference
     viscosity_reconstruction: bool = False
-    reconstruction_residual: float = 0.0  # the fraction of the raw jump the reconstruction always leaves
+    reconstruction_residual: float = _bounded(0.0, low=0.0, high=1.0)  # the fraction of the jump always left
     conduction: bool = False  # artificial conduction of Price (2008)
-    alpha_u: float = 1.0  # its strength
-    cooling: str = "none"  # none | floor (du/dt = -(u - cooling_u_floor) / cooling_time, solved exactly)
-    cooling_u_floor: float = 0.0
-    cooling_time: float = 1.0
+    alpha_u: float = _bounded(1.0, low=0.0)  # its strength
+    # none | floor (du/dt = -(u - cooling_u_floor) / cooling_time, solved exactly)
+    cooling: str = _bounded("none", choices=("none", *COOLING_FUNCTIONS))
+    cooling_u_floor: float = _bounded(0.0, low=0.0)
+    cooling_time: float = _bounded(1.0, low=0.0, open_low=True)
     viscosity: bool = True
     balsara: bool = False
-    kernel: str = "cubic"
-    n_neighbours: float | None = None  # weighted neighbour number; None: the kernel's default for the dim
-    courant: float = 0.15  # dt_i = 2 C h_i / v_sig,i (GADGET-2 convention, h = support radius)
-    h_tolerance: float = 1e-5  # relative tolerance on the constraint (tighter costs loops, not accuracy)
+    kernel: str = _bounded("cubic", choices=kernels.KERNELS)
+    n_neighbours: float | None = _bounded(None, low=1.0, open_low=True)  # None: the kernel's default
+    courant: float = _bounded(0.15, low=0.0, high=1.0, open_low=True)  # dt_i = 2 C h_i / v_sig,i (GADGET-2)
+    # dt_i <= C_u thermal_i / |d thermal_i/dt| where it falls; None: THERMAL_COURANT where the formulation
+    # evolves u (an expansion can drive u below zero), off where it evolves A; 0: off
+    thermal_courant: float | None = _bounded(None, low=0.0, high=1.0)
+    # an explicit internal-energy floor (None: off): no particle's u is let below it; the run counts the
+    # particle-steps it held (``floored_particle_steps``). It replaces the thermal time step.
+    energy_floor: float | None = _bounded(None, low=0.0, open_low=True)
+    h_tolerance: float = _bounded(1e-5, low=0.0, high=0.1, open_low=True, open_high=True)  # on the constraint
     max_h_iterations: int = 100
-    h_accept: float = 1e-3  # accept a Newton step |dh|/h below this without re-evaluating (0: always verify)
-    cells_per_h: int = 2  # cell edge = largest h / cells_per_h (measured fastest, see the README)
+    h_accept: float = _bounded(1e-3, low=0.0, high=0.1, open_high=True)  # accept a Newton step |dh|/h below this
+    cells_per_h: int = _bounded(2, low=1, high=8)  # cell edge = largest h / cells_per_h
     reduce_block: int = 64  # particles per row of the first reduction level
 
     def check(self) -> None:
-        if self.formulation not in FORMULATIONS:
-            raise UserError(f"unknown formulation '{self.formulation}' (choose from {', '.join(FORMULATIONS)})")
-        if self.cooling != "none" and self.cooling not in COOLING_FUNCTIONS:
-            raise UserError(f"unknown cooling '{self.cooling}' (choose from none, {', '.join(COOLING_FUNCTIONS)})")
-        if not self.cooling_time > 0 or self.cooling_u_floor < 0:
-            raise UserError("cooling_time must be > 0 and cooling_u_floor >= 0")
-        if self.viscosity_switch not in VISCOSITY_SWITCHES:
-            raise UserError(f"unknown viscosity_switch '{self.viscosity_switch}' "
-                            f"(choose from {', '.join(VISCOSITY_SWITCHES)})")
-        if not 0 <= self.alpha_min <= self.alpha_max or not self.alpha_decay > 0:
-            raise UserError("need 0 <= alpha_min <= alpha_max and alpha_decay > 0")
-        if self.alpha_u < 0:
-            raise UserError(f"alpha_u must be >= 0 (got {self.alpha_u})")
-        if self.kernel not in kernels.KERNELS:
-            raise UserError(f"unknown kernel '{self.kernel}' (choose from {', '.join(kernels.KERNELS)})")
-        if not self.gamma > 1.0:
-            raise UserError(f"gamma must be > 1 (got {self.gamma})")
-        if not 0 <= self.reconstruction_residual <= 1:
-            raise UserError(f"reconstruction_residual must lie in [0, 1] (got {self.reconstruction_residual})")
-        if self.alpha < 0:
-            raise UserError(f"alpha must be >= 0 (got {self.alpha})")
-        if not 0 < self.courant <= 1:
-            raise UserError(f"courant must be in (0, 1] (got {self.courant})")
-        if not 0 <= self.h_accept < 0.1:
-            raise UserError(f"h_accept must be in [0, 0.1) (got {self.h_accept})")
-        if not 0 < self.h_tolerance < 0.1:
-            raise UserError(f"h_tolerance must be in (0, 0.1) (got {self.h_tolerance})")
-        if not (isinstance(self.cells_per_h, int) and 1 <= self.cells_per_h <= 8):
-            raise UserError(f"cells_per_h must be an integer in [1, 8] (got {self.cells_per_h})")
-        if self.n_neighbours is not None and not self.n_neighbours > 1:
-            raise UserError(f"n_neighbours must be > 1 (got {self.n_neighbours})")
+        for f in fields(self):
+            value, m = getattr(self, f.name), f.metadata
+            if not m or value is None:
+                continue
+            if m["choices"] is not None:
+                if value not in m["choices"]:
+                    raise UserError(f"unknown {f.name} '{value}' (choose from {', '.join(m['choices'])})")
+                continue
+            if f.type == "int" and not (isinstance(value, int) and not isinstance(value, bool)):
+                raise UserError(f"{f.name} must be an integer (got {value})")
+            low, high = m["low"], m["high"]
+            below = low is not None and (value <= low if m["open_low"] else value < low)
+            above = high is not None and (value >= high if m["open_high"] else value > high)
+            if below or above or value != value:
+                if high is None:
+                    bound = f"{'>' if m['open_low'] else '>='} {low:g}"
+                else:
+                    bound = (f"in {'(' if m['open_low'] else '['}{low:g}, {high:g}{')' if m['open_high'] else ']'}")
+                raise UserError(f"{f.name} must be {bound} (got {value})")
+        if self.alpha_min > self.alpha_max:
+            raise UserError(f"need alpha_min <= alpha_max (got {self.alpha_min} > {self.alpha_max})")
+
+    def neighbour_number(self, dim: int) -> float:
+        """The weighted neighbour number N_ngb = V_d h^d rho / m: the given one, else the kernel's default."""
+        return self.n_neighbours or kernels.default_neighbours(self.kernel, dim)
+
+    def thermal_courant_of(self, scheme) -> float:
+        """The thermal time step's C_u in effect for the formulation ``scheme`` (0: off)."""
+        if self.energy_floor is not None:
+            return 0.0
+        if self.thermal_courant is not None:
+            return self.thermal_courant
+        return THERMAL_COURANT if scheme.THERMAL == "energy" else 0.0
+
+    def kernel_config(self, domain: Domain) -> KernelConfig:
+        config = KernelConfig(dim=domain.dim, periodic=tuple(bool(p) for p in domain.periodic), kernel=self.kernel,
+                              viscosity=self.viscosity, balsara=self.balsara, formulation=self.formulation,
+                              conduction=self.conduction, cooling=self.cooling,
+                              alpha_switch=self.viscosity_switch != "constant",
+                              reconstruction=self.viscosity_reconstruction)
+        return replace(config, thermal_timestep=self.thermal_courant_of(config.scheme) > 0,
+                       energy_floor=self.energy_floor is not None)
 
 
 @dataclass
 class Particles:
-    """Host-side particle data (float64), the input of a simulation and the content of a snapshot."""
+    """Host-side particle data (float64), the input of a simulation."""
 
     pos: np.ndarray  # (N, 3)
     vel: np.ndarray  # (N, 3)
     mass: np.ndarray  # (N,)
-    entropy: np.ndarray  # (N,) A = P / rho^gamma
+    entropy: np.ndarray  # (N,) A = P / rho^gamma, whatever thermal variable the formulation evolves
     h: np.ndarray  # (N,) initial guess of the smoothing length (support radius)
     ids: np.ndarray = field(default=None)  # (N,)
 
@@ -154,6 +176,40 @@ class Diagnostics:
                 "mass": self.mass, "h_max": self.h_max}
 
 
+class ParameterRows:
+    """The run-time scalars by name (``fields.REAL_PARAMETERS`` / ``INT_PARAMETERS``): host copies and the
+    device rows ``params`` and ``iparams`` the loop bodies index with P_* / I_*."""
+
+    def __init__(self, backend: Backend, arrays: dict):
+        self.backend = backend
+        self.real = np.zeros(table.PARAMETER_INDEX["N_PARAMS"])
+        self.int = np.zeros(table.PARAMETER_INDEX["N_IPARAMS"], dtype=np.int64)
+        self.arrays = arrays
+        self._uploaded_int = None
+
+    def set(self, **values) -> None:
+        for name, value in values.items():
+            k = table.PARAMETER_INDEX[f"P_{name.upper()}"]
+            self.real[k:k + np.size(value)] = value
+
+    def set_int(self, **values) -> None:
+        for name, value in values.items():
+            k = table.PARAMETER_INDEX[f"I_{name.upper()}"]
+            self.int[k:k + np.size(value)] = value
+
+    def allocate(self) -> None:
+        self.arrays["params"] = self.backend.from_numpy(table.REAL, self.real)
+        self.arrays["iparams"] = self.backend.from_numpy(table.INT, self.int)
+        self._uploaded_int = self.int.copy()
+
+    def upload(self, reals_only: bool = False) -> None:
+        """Copy the scalars to the device (the int ones only when they changed)."""
+        self.backend.copy_into(self.arrays["params"], self.real)
+        if not reals_only and not np.array_equal(self._uploaded_int, self.int):
+            self.backend.copy_into(self.arrays["iparams"], self.int)
+            self._uploaded_int = self.int.copy()
+
+
 class Simulation:
     """A gas of SPH particles evolved by one backend. ``run`` advances to given times exactly."""
 
@@ -162,60 +218,49 @@ class Simulation:
         self.parameters = parameters = replace(parameters) if parameters else Parameters()
         parameters.check()
         self.domain = domain
-        self.backend = backend if isinstance(backend, Backend) else backends_pkg.make_backend(backend, device, precision)
-        self.n = len(particles)
-        if self.n == 0:
+        self.backend = be = (backend if isinstance(backend, Backend)
+                             else backends_pkg.make_backend(backend, device, precision))
+        self.n = n = len(particles)
+        if n == 0:
             raise UserError("no particles")
         dim = domain.dim
-        self.config = KernelConfig(dim=dim, periodic=tuple(bool(p) for p in domain.periodic),
-                                   kernel=parameters.kernel, viscosity=parameters.viscosity,
-                                   balsara=parameters.balsara, formulation=parameters.formulation,
-                                   conduction=parameters.conduction, cooling=parameters.cooling,
-                                   alpha_switch=parameters.viscosity_switch != "constant",
-                                   reconstruction=parameters.viscosity_reconstruction)
-        self.kernels = self.backend.compile(self.config)
-        n_ngb = parameters.n_neighbours or kernels.default_neighbours(parameters.kernel, dim)
-        self.params = np.zeros(loops.N_PARAMS)
-        self.params[loops.P_GAMMA] = parameters.gamma
-        self.params[loops.P_ALPHA] = parameters.alpha
-        self.params[loops.P_ALPHA_U] = parameters.alpha_u
-        self.params[loops.P_COOLING_U_FLOOR] = parameters.cooling_u_floor
-        self.params[loops.P_COOLING_TIME] = parameters.cooling_time
-        self.params[loops.P_ALPHA_MIN] = parameters.alpha_min
-        self.params[loops.P_ALPHA_MAX] = parameters.alpha_max
-        self.params[loops.P_ALPHA_DECAY] = parameters.alpha_decay
-        self.params[loops.P_M_SPH] = n_ngb * float(np.mean(particles.mass))
-        self.params[loops.P_RECONSTRUCTION_RESIDUAL] = parameters.reconstruction_residual
-        self.params[loops.P_ETA_CRIT] = (kernels.UNIT_BALL_VOLUME[dim] / n_ngb) ** (1.0 / dim)
-        self.params[loops.P_H_TOLERANCE] = parameters.h_tolerance
-        self.params[loops.P_H_ACCEPT] = parameters.h_accept
-        self.params[loops.P_COURANT] = parameters.courant
-        self.params[loops.P_BOX_X:loops.P_BOX_X + 3] = [s if s > 0 else 1.0 for s in domain.size]
-        self.iparams = np.zeros(loops.N_IPARAMS, dtype=np.int64)
-        self.iparams[loops.I_N] = self.n
-        self.iparams[loops.I_MAX_H_ITERATIONS] = parameters.max_h_iterations
-        self.n_blocks = (self.n + parameters.reduce_block - 1) // parameters.reduce_block
-        self.iparams[loops.I_REDUCE_ROWS] = self.n_blocks
+        self.config = parameters.kernel_config(domain)
+        self.scheme = self.config.scheme  # the formulation's module
+        self.host = host_binding(self.config)
+        self.arrays: dict = {}  # every device array, by field name
+        self.launches = Launches(compile_launches(be, self.config), self.arrays)
 
-        be = self.backend
+        n_ngb = parameters.neighbour_number(dim)
+        self.rows = rows = ParameterRows(be, self.arrays)
+        rows.set(**{name: getattr(parameters, name) for name, _, _ in table.REAL_PARAMETERS
+                    if getattr(parameters, name, None) is not None})
+        rows.set(thermal_courant=parameters.thermal_courant_of(self.scheme),
+                 m_sph=n_ngb * float(np.mean(particles.mass)),
+                 eta_crit=(kernels.UNIT_BALL_VOLUME[dim] / n_ngb) ** (1.0 / dim),
+                 box_x=[s if s > 0 else 1.0 for s in domain.size])
+        rows.set_int(n=n, max_h_iterations=parameters.max_h_iterations)
+
         pos = np.array(particles.pos, dtype=np.float64)
         self._check_inside(pos)
-        host = {"pos": pos, "vel": particles.vel, "vel_pred": particles.vel, "mass": particles.mass,
-                "entropy": particles.entropy, "entropy_pred": particles.entropy, "h": particles.h,
-                "ids": particles.ids, "alpha_visc": np.full(self.n, parameters.alpha)}
-        self.arrays = {name: be.from_numpy(kind, host[name]) for name, kind in _CARRIED.items()}
-        self.spare = {name: be.array(kind, self.n) for name, kind in _CARRIED.items()}
-        self.arrays.update({name: be.array(kind, self.n) for name, kind in _DERIVED.items()})
-        self.arrays["balsara"] = be.from_numpy(REAL_ARRAY, np.ones(self.n))
-        rows = self.n if self.config.uses_reconstruction else 1  # read only where it is on
-        self.arrays.update({name: be.array(VEC_ARRAY, rows) for name in loops.GRADIENT_ROWS})
-        self.reduction_levels = self._reduction_tree(self.n_blocks)
-        self.dev_params = be.from_numpy(REAL_ARRAY, self.params)
-        self.dev_iparams = be.from_numpy(INT_ARRAY, self.iparams)
-        self._uploaded_iparams = self.iparams.copy()
-        self._cell_capacity = 0
-        self.grid: GridPlan | None = None
+        initial = {"pos": pos, "vel": particles.vel, "vel_pred": particles.vel, "mass": particles.mass,
+                   "thermal": particles.entropy, "thermal_pred": particles.entropy, "h": particles.h,
+                   "ids": particles.ids, "alpha_visc": np.full(n, parameters.alpha), "balsara": np.ones(n)}
+        for name, f in table.FIELDS.items():
+            if f.size != table.PER_PARTICLE or f.role == table.GRID:
+                continue
+            if name in initial:
+                self.arrays[name] = be.from_numpy(f.kind, initial[name])
+            else:  # a field compiled out keeps a single row: no kernel reads it
+                rows_needed = n if f.when is None or getattr(self.config, f.when) else 1
+                self.arrays[name] = be.array(f.kind, rows_needed)
+        carried = {name: table.FIELDS[name].kind for name in table.carried()}
+        self.grid = HashGrid(domain, be, self.launches, self.arrays, carried, n, parameters.cells_per_h)
+        self.reduction = ReductionTree(be, self.launches, self.arrays, n, parameters.reduce_block)
+        rows.set_int(reduce_rows=self.reduction.blocks)
+        rows.allocate()
         self.h_loops = 0.0  # neighbour loops of the h iteration, summed over particles and steps
+        self.thermal_limited_steps = 0  # steps whose length the thermal time step set
+        self.floored_particle_steps = 0  # particles held by the energy floor, summed over steps
 
         self.profile = False  # when on, every phase is synchronised and timed into self.phase_times
         self.phase_times: dict[str, float] = {}
@@ -223,16 +268,17 @@ class Simulation:
         self.step_count = 0
         self.h_max = float(np.max(particles.h))
         self.bbox = (pos.min(axis=0), pos.max(axis=0))
-        self._compute_forces()
-        if parameters.formulation not in ("entropy", "pressure-entropy"):
+        self.compute_forces()
+        if self.scheme.THERMAL == "energy":
             # the initial conditions give A; energy formulations evolve u = A rho^(gamma-1)/(gamma-1), taken
             # with the SPH density of the first pass, so that both start from the same pressures
             rho = be.to_numpy(self.arrays["rho"]).astype(np.float64)
-            entropy = be.to_numpy(self.arrays["entropy"]).astype(np.float64)
-            u = host_physics(dim).internal_energy_from_entropy(entropy, rho, parameters.gamma)
-            be.copy_into(self.arrays["entropy"], u)
-            be.copy_into(self.arrays["entropy_pred"], u)
-            self._compute_forces()
+            entropy = be.to_numpy(self.arrays["thermal"]).astype(np.float64)
+            u = self.host.internal_energy_from_entropy(entropy, rho, parameters.gamma)
+            thermal = self.host.thermal_from_internal_energy(u, rho, parameters.gamma)
+            be.copy_into(self.arrays["thermal"], thermal)
+            be.copy_into(self.arrays["thermal_pred"], thermal)
+            self.compute_forces()
         self.last = self._reduce(step=0, dt=0.0)
         self.initial = self.last
 
@@ -258,158 +304,81 @@ class Simulation:
                 if np.any(pos[:, axis] < lo) or np.any(pos[:, axis] >= hi):
                     raise UserError(f"particles outside the periodic box on axis {axis}")
 
-    def _reduction_tree(self, rows: int) -> list:
-        """Arrays of partial results, level by level, each padded with neutral rows to a multiple of COMBINE
-        rows so that a combine thread never needs to know where the data end."""
-        neutral = np.zeros(loops.N_REDUCED)
-        neutral[loops.R_DT_MIN] = 1e30
-        neutral[loops.R_X_MIN:loops.R_X_MIN + 3] = 1e30
-        neutral[loops.R_X_MAX:loops.R_X_MAX + 3] = -1e30
-        levels = []
-        while True:
-            padded = -(-rows // loops.COMBINE) * loops.COMBINE
-            levels.append((rows, self.backend.from_numpy(REAL_ARRAY, np.tile(neutral, padded))))
-            if rows <= 4 * loops.COMBINE:
-                return levels
-            rows = -(-rows // loops.COMBINE)
-
-    def _upload_params(self) -> None:
-        """Copy the run-time scalars to the device (the int ones only when they changed)."""
-        self.backend.copy_into(self.dev_params, self.params)
-        if self._uploaded_iparams is None or not np.array_equal(self._uploaded_iparams, self.iparams):
-            self.backend.copy_into(self.dev_iparams, self.iparams)
-            self._uploaded_iparams = self.iparams.copy()
-
-    def _ensure_cells(self, ncells: int) -> None:
-        if ncells <= self._cell_capacity:
-            return
-        capacity = int(ncells * 1.25) + 16
-        be = self.backend
-        for name in ("cell_count", "cell_start", "cell_end", "cell_fill"):
-            self.arrays[name] = be.array(INT_ARRAY, capacity)
-        self.arrays["block_sum"] = be.array(INT_ARRAY, capacity // loops.SCAN_BLOCK + 2)
-        self._cell_capacity = capacity
-
-    # ------------------------------------------------------------------ grid
-    def _build_grid(self, h_needed: float) -> None:
-        """Plan the cells, count-sort the particles by cell and reorder every carried array."""
-        plan = plan_grid(self.domain, h_needed / self.parameters.cells_per_h, self.bbox[0], self.bbox[1],
-                         max_cells=max(4 * self.n, 4096))
-        self.grid = plan
-        self._ensure_cells(plan.ncells)
-        p, ip = self.params, self.iparams
-        p[loops.P_H_REACH] = self.domain.reach
-        p[loops.P_LO_X:loops.P_LO_X + 3] = plan.lower
-        p[loops.P_INV_CELL_X:loops.P_INV_CELL_X + 3] = plan.inv_cell
-        ip[loops.I_NCELL_X:loops.I_NCELL_X + 3] = plan.ncell
-        ip[loops.I_NCELLS] = plan.ncells
-        n_scan = (plan.ncells + loops.SCAN_BLOCK - 1) // loops.SCAN_BLOCK
-        ip[loops.I_NSCAN_BLOCKS] = n_scan
-        self._upload_params()
-        k, a, n, nc = self.kernels, self.arrays, self.n, plan.ncells
-        k["zero_cells"](nc, a["cell_count"])
-        k["cell_index"](n, a["pos"], a["cell_of"], a["cell_count"], self.dev_params, self.dev_iparams)
-        k["scan_blocks"](n_scan, a["cell_count"], a["cell_start"], a["block_sum"], self.dev_iparams)
-        k["scan_block_sums"](1, a["block_sum"], self.dev_iparams)
-        k["scan_finish"](nc, a["cell_count"], a["cell_start"], a["cell_end"], a["cell_fill"], a["block_sum"])
-        k["scatter"](n, a["cell_of"], a["cell_start"], a["cell_fill"], a["order"])
-        k["sort_cells"](nc, a["cell_start"], a["cell_end"], a["order"])
-        k["reorder"](n, a["order"], *[a[name] for name in _CARRIED], *[self.spare[name] for name in _CARRIED])
-        for name in _CARRIED:
-            a[name], self.spare[name] = self.spare[name], a[name]
-
     # ------------------------------------------------------------------ passes
-    def _density_pass(self) -> None:
-        k, a = self.kernels, self.arrays
+    def density_pass(self) -> None:
+        """The grid for the current largest h, then pass 1 (h iteration, density, pressure, ...)."""
         with self._phase("grid"):
-            self._build_grid(self.h_max)
+            self.grid.build(self.h_max, self.bbox, self.rows)
         with self._phase("density"):
-            k["density_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["entropy_pred"], a["h"], a["rho"],
-                              a["grad_h"], a["pressure"], a["c_sound"], a["force_factor"], a["balsara"],
-                              *[a[name] for name in loops.GRADIENT_ROWS], a["status"], a["cell_start"],
-                              a["cell_end"], self.dev_params, self.dev_iparams)
+            self.launches("density_pass", self.n)
         with self._phase("host sync"):
-            red = self._partials()
-            self.h_loops += float(red[:, loops.R_H_LOOPS].sum())
-            if red[:, loops.R_NOT_CONVERGED].sum() > 0:
-                raise SimulationError(f"h iteration did not converge for {int(red[:, loops.R_NOT_CONVERGED].sum())}"
-                                   " particles (raise max_h_iterations or loosen h_tolerance)")
-            if red[:, loops.R_BAD_PRESSURE].sum() > 0:
-                raise SimulationError(f"the pressure of {int(red[:, loops.R_BAD_PRESSURE].sum())} particles is "
-                                   f"negative at t = {self.time:.6g}: their thermal energy went negative (a "
-                                   "non-conservative formulation at a hot/cold contact, or a time step too long)")
-            if red[:, loops.R_GRID_TOO_SMALL].sum() > 0:
+            red = self.reduction.merge(self.reduction.rows())
+            self.h_loops += red["h_loops"]
+            if red["not_converged"] > 0:
+                raise SimulationError(f"h iteration did not converge for {int(red['not_converged'])}"
+                                      " particles (raise max_h_iterations or loosen h_tolerance)")
+            if red["bad_pressure"] > 0:
+                raise SimulationError(f"the pressure of {int(red['bad_pressure'])} particles is "
+                                      f"negative at t = {self.time:.6g}: their thermal energy went negative (a "
+                                      "non-conservative formulation at a hot/cold contact, or a time step too long)")
+            if red["grid_too_small"] > 0:
                 raise UserError("a smoothing length reached half the periodic box: the box is too small for "
                                 "the resolution (use more particles across it, or fewer neighbours)")
-            self.h_max = float(red[:, loops.R_H_MAX].max())
-            self.params[loops.P_H_MAX] = self.h_max
-            self._upload_params()
+            self.h_max = red["h_max"]
+            self.rows.set(h_max=self.h_max)
+            self.rows.upload()
 
-    def _force_pass(self) -> None:
-        k, a = self.kernels, self.arrays
+    def force_pass(self) -> None:
+        """Pass 2: accelerations, the thermal rate, local time steps."""
         with self._phase("force"):
-            k["force_pass"](self.n, a["pos"], a["vel_pred"], a["mass"], a["h"], a["rho"], a["pressure"], a["c_sound"],
-                            a["force_factor"], a["balsara"], a["alpha_visc"], a["entropy_pred"], a["grad_h"],
-                            *[a[name] for name in loops.GRADIENT_ROWS], a["accel"], a["dentropy_dt"],
-                            a["dt_local"],
-                            a["div_v"], a["cell_start"], a["cell_end"], self.dev_params, self.dev_iparams)
+            self.launches("force_pass", self.n)
 
-    def _compute_forces(self) -> None:
-        self._density_pass()
-        self._force_pass()
-
-    def _partials(self) -> np.ndarray:
-        """Rows of partial reductions over all particles (a few hundred at most; the host merges them)."""
-        k, a, levels = self.kernels, self.arrays, self.reduction_levels
-        k["reduce"](self.n_blocks, a["pos"], a["vel"], a["mass"], a["entropy"], a["rho"], a["h"], a["dt_local"],
-                    a["status"], levels[0][1], self.dev_params, self.dev_iparams)
-        for (_, source), (rows, target) in zip(levels[:-1], levels[1:]):
-            k["combine"](rows, source, target)
-        rows, last = levels[-1]
-        flat = self.backend.to_numpy(last).astype(np.float64)
-        return flat[: rows * loops.N_REDUCED].reshape(rows, loops.N_REDUCED)
+    def compute_forces(self) -> None:
+        self.density_pass()
+        self.force_pass()
 
     def _reduce(self, step: int, dt: float) -> Diagnostics:
-        red = self._partials()
-        sums = red.sum(axis=0)
-        self.h_max = float(red[:, loops.R_H_MAX].max())
-        self.bbox = self._bounding_box(red)
-        return Diagnostics(step=step, time=self.time, dt=dt, e_kin=float(sums[loops.R_E_KIN]),
-                           e_int=float(sums[loops.R_E_INT]),
-                           momentum=tuple(float(x) for x in sums[loops.R_PX:loops.R_PZ + 1]),
-                           mass=float(sums[loops.R_MASS]), h_max=self.h_max,
-                           dt_next=float(red[:, loops.R_DT_MIN].min()))
+        red = self.reduction.merge(self.reduction.rows())
+        self.h_max = red["h_max"]
+        self.bbox = (red["x_min"], red["x_max"])
+        dt_next = red["dt_min"]
+        if step > 0:
+            self.floored_particle_steps += int(red["on_floor"])
+        self.thermal_limits_next = self.config.thermal_timestep and red["dt_thermal_min"] < dt_next
+        if self.thermal_limits_next:
+            if red["dt_thermal_min"] < THERMAL_STALL * dt_next:
+                raise SimulationError(
+                    f"at t = {self.time:.6g} the thermal variable falls to zero at a finite rate: the step that "
+                    f"keeps it positive ({red['dt_thermal_min']:.3g}) is below {THERMAL_STALL:g} of the Courant "
+                    f"step ({dt_next:.3g}); formulation '{self.parameters.formulation}' drives it negative")
+            dt_next = red["dt_thermal_min"]
+        return Diagnostics(step=step, time=self.time, dt=dt, e_kin=red["e_kin"], e_int=red["e_int"],
+                           momentum=tuple(float(x) for x in red["p"]), mass=red["mass"], h_max=self.h_max,
+                           dt_next=dt_next)
 
     # ------------------------------------------------------------------ stepping
     def step(self, dt: float) -> Diagnostics:
         """Advance by dt (the caller keeps dt within the Courant limit, see ``run``)."""
-        k, a = self.kernels, self.arrays
-        self.params[loops.P_DT] = dt
-        self.params[loops.P_HALF_DT] = 0.5 * dt
+        if self.thermal_limits_next:  # the step allowed was the thermal one
+            self.thermal_limited_steps += 1
+        self.rows.set(dt=dt, half_dt=0.5 * dt)
         with self._phase("integrate"):
-            self.backend.copy_into(self.dev_params, self.params)
-            k["kick_drift"](self.n, a["pos"], a["vel"], a["vel_pred"], a["accel"], a["entropy"],
-                            a["entropy_pred"], a["dentropy_dt"], a["h"], a["div_v"], a["rho"], self.dev_params)
+            self.rows.upload(reals_only=True)
+            self.launches("kick_drift", self.n)
         if not all(self.domain.periodic[:self.domain.dim]):
             with self._phase("host sync"):
-                self.bbox = self._bounding_box(self._partials())
-        self._compute_forces()
+                red = self.reduction.merge(self.reduction.rows())
+                self.bbox = (red["x_min"], red["x_max"])
+        self.compute_forces()
         with self._phase("integrate"):
-            k["kick"](self.n, a["vel"], a["vel_pred"], a["accel"], a["entropy"], a["entropy_pred"],
-                      a["dentropy_dt"], a["rho"], self.dev_params)
+            self.launches("kick", self.n)
             if self.config.alpha_switch:
-                k["alpha_switch"](self.n, a["alpha_visc"], a["div_v"], a["h"], a["c_sound"], self.dev_params)
+                self.launches("alpha_switch", self.n)
         self.time += dt
         self.step_count += 1
         with self._phase("host sync"):
             self.last = self._reduce(self.step_count, dt)
         return self.last
-
-    @staticmethod
-    def _bounding_box(red: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The particles' bounding box from rows of partial reductions (open axes span it)."""
-        return (red[:, loops.R_X_MIN:loops.R_X_MIN + 3].min(axis=0),
-                red[:, loops.R_X_MAX:loops.R_X_MAX + 3].max(axis=0))
 
     def run(self, t_end: float, output_times=(), on_output: Callable | None = None,
             on_step: Callable | None = None, max_steps: int | None = None) -> Diagnostics:
@@ -450,29 +419,28 @@ class Simulation:
         candidates visited, at the current smoothing lengths, on a grid built for them."""
         be, a = self.backend, self.arrays
         h_max = float(be.to_numpy(a["h"]).max())
-        self._build_grid(h_max)
-        self.params[loops.P_H_MAX] = h_max
-        self._upload_params()
-        counts = be.array(INT_ARRAY, 3 * self.n)
-        self.kernels["neighbour_count"](self.n, a["pos"], a["h"], counts, a["cell_start"], a["cell_end"],
-                                        self.dev_params, self.dev_iparams)
-        table = be.to_numpy(counts)[: 3 * self.n].reshape(self.n, 3)
+        self.grid.build(h_max, self.bbox, self.rows)
+        self.rows.set(h_max=h_max)
+        self.rows.upload()
+        counts = be.array(table.INT, 3 * self.n)
+        self.launches("neighbour_count", self.n, counts=counts)
+        counted = be.to_numpy(counts)[: 3 * self.n].reshape(self.n, 3)
         rank = np.argsort(be.to_numpy(a["ids"]))
-        return {"density": table[rank, 0], "force": table[rank, 1], "candidates": table[rank, 2]}
+        return {"density": counted[rank, 0], "force": counted[rank, 1], "candidates": counted[rank, 2]}
 
     # ------------------------------------------------------------------ output
     def particles(self) -> dict[str, np.ndarray]:
-        """Host copies of the particle data (in the current, cell-sorted order)."""
+        """Host copies of the particle data (in the current, cell-sorted order): the output fields of
+        ``fields.FIELDS`` by name, and both forms of the thermal variable, ``entropy`` A and
+        ``internal_energy`` u."""
         be, a = self.backend, self.arrays
-        out = {name: be.to_numpy(a[name]).astype(np.float64) for name in
-               ("pos", "vel", "mass", "entropy", "h", "rho", "pressure", "grad_h", "c_sound", "accel",
-                "dentropy_dt", "balsara", "alpha_visc")}
-        out["ids"] = be.to_numpy(a["ids"]).astype(np.int64)
+        out = {name: be.to_numpy(a[name]).astype(np.int64 if f.kind == table.INT else np.float64)
+               for name, f in table.FIELDS.items() if f.output}
         gamma = self.parameters.gamma
-        phys = host_physics(self.domain.dim)
-        if self.parameters.formulation in ("entropy", "pressure-entropy"):
-            out["internal_energy"] = phys.internal_energy_from_entropy(out["entropy"], out["rho"], gamma)
-        else:  # the engine's thermal variable is u: report both u and A = P / rho^gamma
-            out["internal_energy"] = out["entropy"]
-            out["entropy"] = phys.entropy_from_pressure(out["pressure"], out["rho"], gamma)
+        if self.scheme.THERMAL == "entropy":
+            out["entropy"] = out["thermal"]
+            out["internal_energy"] = self.host.internal_energy_from_thermal(out["thermal"], out["rho"], gamma)
+        else:  # u is evolved: A = P / rho^gamma
+            out["internal_energy"] = out["thermal"]
+            out["entropy"] = self.host.entropy_from_pressure(out["pressure"], out["rho"], gamma)
         return out

@@ -1,8 +1,8 @@
-"""O(N^2) NumPy references built from the same shared formulas (``gpusph.physics.host``)."""
+"""O(N^2) NumPy references of the engine's sums, written from the equations (not from the engine's pair functions)."""
 
 import numpy as np
 
-from gpusph.physics.host import host_physics
+from gpusph.host import host_physics
 
 
 def pair_separations(pos, domain):
@@ -53,6 +53,9 @@ def kernel_gradient_table(r, h, dim):
     return CUBIC_SPLINE_NORM[dim] / h ** (dim + 1) * dw
 
 
+ENTROPY_VARIABLE = ("entropy", "pressure-entropy", "entropy-wbar")  # formulations evolving A, not u
+
+
 def forces(data, domain, gamma, alpha, viscosity=True, balsara=False, formulation="entropy", alpha_u=None):
     """Accelerations and d(thermal)/dt of each formulation of the seed, with its viscosity and (alpha_u) Price
     (2008) conduction, O(N^2), written from the equations, not from the engine's pair functions."""
@@ -99,10 +102,15 @@ def forces(data, domain, gamma, alpha, viscosity=True, balsara=False, formulatio
         g = np.sqrt(p) / rho
         pair = 2 * g[:, None] * g[None, :] * dw_mean
         du = np.sum(m[None, :] * g[:, None] * g[None, :] * w * dw_mean, axis=1)
-    else:
+    else:  # classic SPH: (P_i/rho_i^2 + P_j/rho_j^2) grad W_bar
         q = p / rho ** 2
         pair = (q[:, None] + q[None, :]) * dw_mean
-        du = 0.5 * np.sum(m[None, :] * (q[:, None] + q[None, :]) * w * dw_mean, axis=1)
+        if formulation == "entropy-wbar":  # A is evolved: no adiabatic term
+            du = 0.0 * rho
+        elif formulation == "energy-asymmetric":  # du_i/dt = P_i/rho_i^2 sum_j m_j v_ij . grad W_bar
+            du = q * np.sum(m[None, :] * w * dw_mean, axis=1)
+        else:
+            du = 0.5 * np.sum(m[None, :] * (q[:, None] + q[None, :]) * w * dw_mean, axis=1)
     c = data["c_sound"]
     rho_mean = 0.5 * (rho[:, None] + rho[None, :])
     if viscosity:
@@ -115,5 +123,5 @@ def forces(data, domain, gamma, alpha, viscosity=True, balsara=False, formulatio
         v_u = np.sqrt(np.abs(p[:, None] - p[None, :]) / rho_mean)
         du = du + np.sum(m[None, :] * alpha_u * v_u * (u[:, None] - u[None, :]) / rho_mean * dw_mean, axis=1)
     accel = -np.sum((m[None, :] * pair / r)[..., None] * d, axis=1)
-    rate = (gamma - 1) / rho ** (gamma - 1) * du if formulation in ("entropy", "pressure-entropy") else du
+    rate = (gamma - 1) / rho ** (gamma - 1) * du if formulation in ENTROPY_VARIABLE else du
     return accel, rate

@@ -14,7 +14,7 @@ from conftest import cuda_available
 
 def sod_state(backend, precision, dim, n, device="cpu"):
     summary = run_scene("sod", dim=dim, n=n, backend=backend, device=device, precision=precision, progress=False)
-    data = summary["simulation"].particles()
+    data = summary.particles
     order = np.argsort(data["ids"])
     return {k: v[order] for k, v in data.items()}, summary
 

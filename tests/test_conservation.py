@@ -1,5 +1,7 @@
 """Conservation laws: momentum to round-off (pairwise antisymmetry), energy to the integrator's accuracy."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -62,13 +64,24 @@ def energy_error(target, dim, cells, courant, t_end=0.2, **parameters):
     return abs(sim.last.e_tot / sim.initial.e_tot - 1), sim
 
 
-@pytest.mark.parametrize("dim,cells,bound", [(1, 128, 1e-6), (3, 10, 2e-5)])
-def test_energy_conserved_to_second_order(target, dim, cells, bound):
-    """Smooth adiabatic flow without viscosity: the leapfrog's energy error falls as dt^2."""
+@pytest.mark.parametrize("dim,cells,measured,ratio", [(1, 128, 7.494e-8, (3.8, 4.2)),
+                                                       (3, 10, 1.3535e-5, (2.8, 3.6))])
+def test_energy_conserved_to_second_order(target, dim, cells, measured, ratio):
+    """Smooth adiabatic flow without viscosity: the leapfrog's energy error (exact: 0) falls as dt^2.
+
+    Measured at t = 0.2 (f64, both backends): 1D 2.975e-7 (C = 0.3, 60 steps), 7.494e-8 (C = 0.15, 120 steps),
+    ratio 3.97; 3D 4.29e-5 (5 steps), 1.354e-5 (9 steps), ratio 3.17 (too few steps for the asymptotic 4). The
+    error is deterministic, so it is pinned to +-10%: a step half as long (or twice) shows as a 4x change, which
+    the ratio alone would not see. The number of steps is bracketed by the time step of the gas at rest, dt =
+    C h / c (1D: h = 2 dx, c = sqrt(gamma)): the wave's compressions only shorten it (measured 120 against
+    ceil(0.2 / dt) = 111)."""
     coarse, _ = energy_error(target, dim, cells, 0.3)
     fine, sim = energy_error(target, dim, cells, 0.15)
-    assert fine < bound
-    assert 2.8 < coarse / fine < 5.0
+    assert abs(fine - measured) <= 0.1 * measured
+    assert ratio[0] < coarse / fine < ratio[1]
+    if dim == 1:
+        rest = math.ceil(0.2 / (0.15 * (2.0 / cells) / math.sqrt(5.0 / 3.0)))
+        assert rest <= sim.step_count <= 1.15 * rest
 
 
 def test_entropy_constant_without_viscosity(target):

@@ -8,6 +8,7 @@ from gpusph.physics.kernels import DEFAULT_NEIGHBOURS, UNIT_BALL_VOLUME
 
 from helpers import by_id, lattice_box, make_sim
 from reference import check_kernel_table_against_shared_source, density
+import independent
 
 
 @pytest.mark.parametrize("dim", [1, 2, 3])
@@ -39,9 +40,16 @@ def test_h_iteration_meets_constraint_and_density_is_the_sph_sum(target, dim, pe
     m_sph = DEFAULT_NEIGHBOURS[dim] * particles.mass.mean()
     constraint = UNIT_BALL_VOLUME[dim] * data["h"] ** dim * data["rho"]
     assert np.max(np.abs(constraint / m_sph - 1)) < sim.parameters.h_tolerance * 1.0001
-    assert data["h"].max() / data["h"].min() > 5  # the set really has strongly varying h
     reference = density(data["pos"], data["mass"], data["h"], domain)
     np.testing.assert_allclose(data["rho"], reference, rtol=1e-11)
+    # h itself, solved independently by bisection on the same constraint (tests/independent.py), on a set whose
+    # h varies by more than 5x: the engine meets h^d rho to 1e-5, and d ln(h^d rho) / d ln h = d / f, so h to
+    # 1e-5 f / d to first order (measured: 6.6e-5 in 1D, where f reaches 13; 0.994e-5 f / d at most)
+    d = independent.separations(data["pos"], dim, domain.size, domain.periodic)
+    reach = 0.5 if periodic else 2.0
+    h = independent.solve_h(np.linalg.norm(d, axis=-1), data["mass"], dim, DEFAULT_NEIGHBOURS[dim], reach)
+    assert h.max() / h.min() > 5
+    assert np.all(np.abs(data["h"] / h - 1) <= 1.1e-5 * np.maximum(data["grad_h"], 1.0) / dim)
 
 
 @pytest.mark.parametrize("precision,tolerance", [("f64", 1e-12), ("f32", 1e-5)])
@@ -85,11 +93,14 @@ def test_accepted_newton_steps_keep_constraint_and_density(target):
     assert np.max(np.abs(data["rho"] / reference - 1)) < sim.parameters.h_tolerance
 
 
-def test_grad_h_factor_matches_finite_difference(target):
-    particles, domain = clumpy_particles(3, 800, True, seed=4)
+@pytest.mark.parametrize("dim,n", [(1, 300), (2, 600), (3, 800)])
+def test_grad_h_factor_matches_finite_difference(target, dim, n):
+    """f = 1 / (1 + h / (d rho) d rho / d h) in d dimensions (the 1/d comes from the constraint h^d rho = const)."""
+    particles, domain = clumpy_particles(dim, n, True, seed=4)
     data = by_id(make_sim(particles, domain, target, h_accept=0.0).particles())
     eps = 1e-6
     drho_dh = (density(data["pos"], data["mass"], data["h"] * (1 + eps), domain)
                - density(data["pos"], data["mass"], data["h"] * (1 - eps), domain)) / (2 * eps * data["h"])
-    f = 1.0 / (1.0 + data["h"] / (3 * data["rho"]) * drho_dh)
+    f = 1.0 / (1.0 + data["h"] / (dim * data["rho"]) * drho_dh)
+    assert np.abs(f - 1).max() > 0.05  # the factor matters on this set
     np.testing.assert_allclose(data["grad_h"], f, rtol=1e-5)

@@ -17,4 +17,4 @@ def test_force_pass_equals_brute_force(target, dim, cells, balsara):
     accel, heating = forces(data, domain, gamma=5.0 / 3.0, alpha=0.8, balsara=balsara)
     scale = np.abs(accel).max()
     np.testing.assert_allclose(data["accel"], accel, rtol=0, atol=1e-11 * scale)
-    np.testing.assert_allclose(data["dentropy_dt"], heating, rtol=1e-10, atol=1e-12 * np.abs(heating).max())
+    np.testing.assert_allclose(data["thermal_rate"], heating, rtol=1e-10, atol=1e-12 * np.abs(heating).max())

@@ -1,13 +1,13 @@
-"""The formulations of the seed and Price's conduction: pair terms against the equations, conservation."""
+"""The formulations of Springel's lecture and Price's conduction: pair terms against the equations, conservation."""
 
 import numpy as np
 import pytest
 
-from gpusph.physics.formulations import FORMULATIONS
+from gpusph.configuration import FORMULATIONS
 from gpusph.run import run_scene
 
 from helpers import by_id, lattice_box, make_sim
-from reference import forces
+from reference import ENTROPY_VARIABLE, forces
 from test_conservation import energy_error, shaken_box
 
 
@@ -18,12 +18,12 @@ def test_forces_equal_the_equations(target, formulation, conduction):
     sim = make_sim(particles, domain, target, formulation=formulation, conduction=conduction, alpha_u=0.7,
                    h_accept=0.0)
     data = by_id(sim.particles())
-    if formulation not in ("entropy", "pressure-entropy"):
+    if formulation not in ENTROPY_VARIABLE:
         data["entropy"] = data["internal_energy"]
     accel, rate = forces(data, domain, gamma=5.0 / 3.0, alpha=1.0, formulation=formulation,
                          alpha_u=0.7 if conduction else None)
     np.testing.assert_allclose(data["accel"], accel, rtol=0, atol=1e-11 * np.abs(accel).max())
-    np.testing.assert_allclose(data["dentropy_dt"], rate, rtol=0, atol=1e-11 * np.abs(rate).max())
+    np.testing.assert_allclose(data["thermal_rate"], rate, rtol=0, atol=1e-11 * np.abs(rate).max())
 
 
 @pytest.mark.parametrize("formulation", FORMULATIONS)
@@ -46,7 +46,7 @@ def test_energy_formulation_conserves_energy_to_second_order(target):
 def test_conduction_conserves_energy_and_leaves_a_uniform_state_alone(target):
     particles, domain = lattice_box(2, 16)
     sim = make_sim(particles, domain, target, formulation="energy", conduction=True, viscosity=False)
-    assert np.abs(by_id(sim.particles())["dentropy_dt"]).max() < 1e-14  # round-off only (u ~ 1, c ~ 1)
+    assert np.abs(by_id(sim.particles())["thermal_rate"]).max() < 1e-14  # round-off only (u ~ 1, c ~ 1)
     # conduction only moves energy between particles: on a violently shaken box (shocks everywhere) the
     # energy error stays the integrator's, as without conduction
     errors = {}
@@ -70,7 +70,7 @@ def test_conduction_removes_the_pressure_blip_of_a_contact(target, formulation):
         summary = run_scene("sod", dim=1, n=200, backend=backend, device=device, progress=False, t_end=0.3,
                             settings=["rho_r=4.0", "p_r=1.0", f"formulation={formulation}",
                                       f"conduction={conduction}"])
-        blips[conduction] = np.abs(summary["simulation"].particles()["pressure"] - 1.0).max()
+        blips[conduction] = np.abs(summary.particles["pressure"] - 1.0).max()
         assert abs(summary["energy_error"]) < 2e-6
     assert blips[False] > 0.4
     assert blips[True] < 0.07 and blips[True] < 0.15 * blips[False]

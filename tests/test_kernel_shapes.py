@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from gpusph.physics.host import host_physics
+from gpusph.host import host_physics
 from gpusph.physics.kernels import KERNELS, default_neighbours, kernel_gamma, kernel_norms
 
 from helpers import by_id, lattice_box, make_sim

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gpusph.physics.host import host_physics
+from gpusph.host import host_physics
 
 
 def radial_measure(r, dim):

@@ -32,7 +32,17 @@ def test_neighbour_sets_equal_brute_force(target, dim, periodic):
     own, force = neighbour_counts(particles.pos, particles.h, domain)
     np.testing.assert_array_equal(counts["density"], own)
     np.testing.assert_array_equal(counts["force"], force)
-    assert np.all(counts["candidates"] >= counts["density"])
+    # the walk visits only the x-rows its search sphere cuts, shortened to the chord: every candidate lies
+    # within the search radius max(h_i, max h) plus a cell diagonal of particle i (an upper bound that a walk
+    # over too many rows or whole rows breaks; the lower bound, every neighbour found, is asserted above)
+    edge = 1.0 / np.array(sim.grid.plan.inv_cell[:dim])
+    reach = np.maximum(particles.h, particles.h.max()) + np.sqrt(np.sum(edge ** 2))
+    d = particles.pos[:, None, :dim] - particles.pos[None, :, :dim]
+    if periodic:
+        size = np.array(domain.size[:dim])
+        d -= size * np.round(d / size)
+    within = (np.sqrt((d ** 2).sum(-1)) < reach[:, None]).sum(axis=1)
+    assert np.all(counts["candidates"] <= within)
 
 
 @pytest.mark.parametrize("cells_per_h", [1, 2, 3])

@@ -54,7 +54,7 @@ def test_a_linear_compression_is_not_dissipated(target):
     for reconstruction in (False, True):
         sim = make_sim(particles, domain, target, viscosity_reconstruction=reconstruction)
         data = by_id(sim.particles())
-        heating[reconstruction] = data["dentropy_dt"][interior(data["pos"], 3)]
+        heating[reconstruction] = data["thermal_rate"][interior(data["pos"], 3)]
     assert heating[False].min() > 0
     assert np.abs(heating[True]).max() < 1e-10 * heating[False].max()
 
@@ -67,10 +67,10 @@ def test_never_more_dissipation_than_the_raw_jump_and_momentum_conserved(target,
     data = by_id(sim.particles())
     # entropy formulation: dA/dt is the viscous heating alone, a sum of non-negative pair terms, each at most
     # the seed's term for the same pair
-    scale = raw["dentropy_dt"].max()
-    assert data["dentropy_dt"].min() >= -1e-13 * scale
-    assert np.all(data["dentropy_dt"] <= raw["dentropy_dt"] + 1e-13 * scale)
-    assert data["dentropy_dt"].sum() < 0.999 * raw["dentropy_dt"].sum()  # and it does remove some
+    scale = raw["thermal_rate"].max()
+    assert data["thermal_rate"].min() >= -1e-13 * scale
+    assert np.all(data["thermal_rate"] <= raw["thermal_rate"] + 1e-13 * scale)
+    assert data["thermal_rate"].sum() < 0.999 * raw["thermal_rate"].sum()  # and it does remove some
     mass = particles.mass[:, None]
     p0 = np.sum(mass * particles.vel, axis=0)
     scale_p = np.sum(mass * np.abs(particles.vel))
@@ -86,7 +86,7 @@ def test_float32_agrees_with_float64(target):
     particles, domain = shaken_box(3, 8, seed=3)
     results = {precision: by_id(make_sim(particles, domain, target, precision, viscosity_reconstruction=True)
                                 .particles()) for precision in ("f32", "f64")}
-    for key in ("accel", "dentropy_dt"):
+    for key in ("accel", "thermal_rate"):
         scale = np.abs(results["f64"][key]).max()
         np.testing.assert_allclose(results["f32"][key], results["f64"][key], rtol=0, atol=1e-4 * scale)
 
@@ -95,7 +95,7 @@ def test_backends_agree():
     particles, domain = shaken_box(2, 16, seed=11)
     results = [by_id(make_sim(particles, domain, (backend, "cpu"), viscosity_reconstruction=True).particles())
                for backend in ("warp", "taichi")]
-    for key in ("accel", "dentropy_dt"):
+    for key in ("accel", "thermal_rate"):
         scale = np.abs(results[0][key]).max()
         np.testing.assert_allclose(results[0][key], results[1][key], rtol=0, atol=1e-12 * scale)
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from gpusph.bench.throughput import uniform_box
-from gpusph.physics.host import host_physics
+from gpusph.host import host_physics
 
 from helpers import make_sim
 
@@ -13,7 +13,7 @@ from helpers import make_sim
 def test_diagnostics_equal_numpy_sums(target, n):
     particles, domain = uniform_box(n)
     sim = make_sim(particles, domain, target)
-    assert len(sim.reduction_levels) == (1 if n < 16384 else 2)
+    assert len(sim.reduction.levels) == (1 if n < 16384 else 2)
     data = sim.particles()
     diag = sim.last
     e_kin = 0.5 * np.sum(data["mass"] * np.sum(data["vel"] ** 2, axis=1))

@@ -6,24 +6,32 @@ to whole 8^3 glass tiles; the scene's default box holds 67k), run to t = 0.5 tau
 conduction). Measured on the 2-core CPU machine (f64; Warp and Taichi agree to all printed digits -- the
 fractions are counts of particles):
 
-    t = 0:           surviving_fraction 0.8823 (the cloud's edge particles have SPH densities below
-                     0.64 rho_cloud), surviving_fraction_relative 1 exactly, cloud_velocity 0
-    t = 0.5 tau_KH:  standard SPH:      surviving_fraction 0.7519 (relative 0.8522), cloud_velocity 0.2690
-                     conduction=true:   surviving_fraction 0.5354 (relative 0.6069), cloud_velocity 0.3157
+    t = 0:           surviving_fraction 0.882278 (the cloud's edge particles have SPH densities below
+                     0.64 rho_cloud); pressure balance: median P 0.9594 in the cloud, 0.9948 outside (exact 1:
+                     the glass's SPH density), median u outside / inside 10.146 (exact chi = 10)
+    t = 0.5 tau_KH:  standard SPH:      surviving_fraction 0.751899 (relative 0.8522), cloud_velocity 0.26898
+                     conduction=true:   surviving_fraction 0.535443 (relative 0.6069), cloud_velocity 0.3158
 
-Bounds: the measurements +- 0.05 (fractions; ~7% of the standard value) and +- 0.03 (velocity); the conduction
-run must keep at least 0.1 less of the cloud than the standard run (measured 0.216 less) -- the issue's "done"
-criterion for this scene ("the blob loses mass faster with conduction than without"), here at this low
-resolution (the demo shows it at n = 6 in the full box: 0.18 against 0.49 at 1 tau_KH).
+Bounds: the fractions are counts of particles (1/790 each), deterministic on both backends (a 1e-13 perturbation
+of the initial positions changes no count); there is no analytic value at 0.5 tau_KH, so they are windows of
++-0.01 (8 particles, 1.3%) about the measurements, the velocity +-0.005 (2%) (alpha = 0.8 instead of 1 moves
+them by 0.014 and 0.006); at t = 0, the pressure balance and the temperature contrast against their exact values
+within 1.1x the measured deviation. The conduction run must keep at least 0.1 less of the cloud than the standard
+run (measured 0.216 less) -- the issue's "done" criterion for this scene ("the blob loses mass faster with
+conduction than without"), here at this low resolution (the demo shows it at n = 6 in the full box: 0.18 against
+0.49 at 1 tau_KH).
 Run time per target (Taichi / Warp, CPU): t = 0 1.6 / 0.7 s, each 0.5 tau_KH run 7 / 10-13 s.
 """
 
 import functools
 import math
+import os
 
+import numpy as np
 import pytest
 
 from gpusph.errors import UserError
+from gpusph.io.snapshot import read_snapshot
 from gpusph.run import build_scene, run_scene
 
 SMALL_BOX = ["box_x=6", "box_y=6", "box_z=12", "cloud_z=3"]
@@ -52,27 +60,36 @@ def test_time_scales_follow_agertz():
     assert setup.info["cloud_mass"] == pytest.approx(10.0 * 4.0 * math.pi / 3.0, rel=0.05)
 
 
-def test_initial_state(target):
+def test_initial_state(target, tmp_path):
+    """The cloud in pressure balance with the wind and chi = 10 times colder, as the engine sees it at t = 0."""
     backend, device = target
     summary = run_scene("blob", dim=3, n=N, backend=backend, device=device, t_end=0.0, progress=False,
-                        settings=SMALL_BOX)
+                        settings=SMALL_BOX, out=str(tmp_path))
     m = summary["metrics"]
-    assert m["surviving_fraction_relative"] == 1.0
-    assert m["surviving_fraction"] == pytest.approx(0.8823, abs=0.01)
-    assert m["cloud_velocity"] == 0.0 and m["t_over_tau_kh"] == 0.0
+    assert m["surviving_fraction"] == pytest.approx(0.882278, abs=0.002)
+    snap = read_snapshot(os.path.join(tmp_path, "snapshot_0000.hdf5"))
+    cloud, ambient = snap["Density"] > 5.0, snap["Density"] < 2.0  # rho 10 and 1, smoothed at the surface
+    assert cloud.sum() > 700 and ambient.sum() > 8000
+    pressure, u = snap["Pressure"], snap["InternalEnergy"]
+    # exact: P = 1 on both sides (the SPH density of the glass: -4.1% in the small cloud, -0.5% outside)
+    assert abs(np.median(pressure[cloud]) - 1.0) <= 1.1 * 0.0406
+    assert abs(np.median(pressure[ambient]) - 1.0) <= 1.1 * 0.0052
+    # exact: u_ambient / u_cloud = chi = 10 (equal pressures, density contrast 10)
+    assert abs(np.median(u[ambient]) / np.median(u[cloud]) - 10.0) <= 1.1 * 0.146
 
 
 def test_short_run_within_measured_bounds(target):
     m, n_particles, time = blob(*target, 0.5)
     assert time == pytest.approx(0.5 * m["tau_kh"], rel=1e-12)
-    assert 0.7519 - 0.05 < m["surviving_fraction"] < 0.7519 + 0.05
-    assert 0.2690 - 0.03 < m["cloud_velocity"] < 0.2690 + 0.03
+    assert abs(m["surviving_fraction"] - 0.751899) <= 0.01
+    assert abs(m["cloud_velocity"] - 0.26898) <= 0.005
 
 
 def test_conduction_loses_more_mass(target):
     standard, _, _ = blob(*target, 0.5)
     conduction, _, _ = blob(*target, 0.5, True)
-    assert 0.5354 - 0.05 < conduction["surviving_fraction"] < 0.5354 + 0.05
+    assert abs(conduction["surviving_fraction"] - 0.535443) <= 0.01
+    assert abs(conduction["cloud_velocity"] - 0.31575) <= 0.005
     assert conduction["surviving_fraction"] < standard["surviving_fraction"] - 0.1
     assert conduction["surviving_fraction_relative"] < standard["surviving_fraction_relative"] - 0.1
 

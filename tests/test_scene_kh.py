@@ -3,13 +3,15 @@
 Measured at n = 48 (f64, Warp and Taichi agree to 1e-12; the scene's defaults: Wendland C4 with 40
 neighbours, Morris-Monaghan viscosity switch), mode amplitude M (McNally et al. 2012) at t = 0, 0.5, 1.5:
 
-    smooth, no conduction (4050 particles):  0.0100  0.0057  0.0113   (the seed first dephases, then grows)
-    sharp,  no conduction (3928 particles):  0.0100  0.0071  0.0108   (suppressed)
-    sharp,  conduction    (3928 particles):  0.0100  0.0086  0.0254   (conduction lets it grow)
+    smooth, no conduction (4050 particles):  0.0100  0.005721  0.011302   (the seed first dephases, then grows)
+    sharp,  no conduction (3928 particles):  0.0100  0.007126  0.010932   (suppressed)
+    sharp,  conduction    (3928 particles):  0.0100  0.008618  0.026073   (conduction lets it grow)
 
-At this resolution (h ~ 2 L) the smooth layer grows far slower than its linear rate 2.82 (the README gives the
-growth against resolution, from GPU runs); these bounds (the measurements +-15%) guard the setup, the
-diagnostic and the scene's default physics.
+with energy errors 5.3e-7, 2.70e-5, 1.54e-5. At this resolution (h ~ 2 L) the smooth layer grows far slower than
+its linear rate 2.82 (ln M rises by 0.68 from t = 0.5 to 1.5; the README gives the growth against resolution,
+from GPU runs), so there is no analytic target here: the bounds are windows of +-3% about these deterministic
+values (a 1e-13 perturbation of the initial positions, another device's round-off, moves them by < 2e-9; a
+neighbour number 10% larger by 4.5%), and the energy error (exact: 0) at most 1.3x the measured one.
 """
 
 import numpy as np
@@ -25,7 +27,7 @@ def test_kh_initial_state(target, interface):
     backend, device = target
     summary = run_scene("kh", dim=2, n=48, backend=backend, device=device, t_end=0.0, progress=False,
                         settings=[f"interface={interface}"])
-    data = summary["simulation"].particles()
+    data = summary.particles
     assert summary["metrics"]["mode_amplitude"] == pytest.approx(0.01, rel=1e-4)
     assert data["mass"].sum() == pytest.approx(1.5, rel=5e-3)
     smoothing = 0.025 if interface == "smooth" else 0.0
@@ -44,18 +46,18 @@ def mode_amplitudes(target, settings):
     return [metrics["mode_amplitude"] for _, metrics in summary["history"]], summary
 
 
-@pytest.mark.parametrize("settings, expected", [
-    (["interface=smooth"], (0.0057, 0.0113)),
-    (["interface=sharp"], (0.0071, 0.0108)),
-    (["interface=sharp", "conduction=true"], (0.0086, 0.0254)),
+@pytest.mark.parametrize("settings, expected, energy", [
+    (["interface=smooth"], (0.005721, 0.011302), 5.3e-7),
+    (["interface=sharp"], (0.007126, 0.010932), 2.70e-5),
+    (["interface=sharp", "conduction=true"], (0.008618, 0.026073), 1.54e-5),
 ])
-def test_kh_mode_growth(target, settings, expected):
+def test_kh_mode_growth(target, settings, expected, energy):
     amplitudes, summary = mode_amplitudes(target, settings)
     assert len(amplitudes) == 4 and amplitudes[0] == pytest.approx(0.01, rel=1e-4)
-    assert amplitudes[1] == pytest.approx(expected[0], rel=0.15)
-    assert amplitudes[3] == pytest.approx(expected[1], rel=0.15)
+    assert amplitudes[1] == pytest.approx(expected[0], rel=0.03)
+    assert amplitudes[3] == pytest.approx(expected[1], rel=0.03)
     assert amplitudes[3] > 1.4 * amplitudes[1]  # it grows
-    assert abs(summary["energy_error"]) < 1e-4
+    assert abs(summary["energy_error"]) <= 1.3 * energy
 
 
 @pytest.mark.parametrize("setting", ["interface=wavy", "smoothing=0.2", "wavelength=0.3", "rho_1=-1",

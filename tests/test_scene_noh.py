@@ -13,7 +13,10 @@ so, without conduction or with the seed's scheme (raw-jump viscosity, no conduct
                                   conduction 41.3, +25%, 0.361; seed's scheme 15.2 (-76%), +68%
                                   (far too coarse for 3D: regression bounds; the README has the convergence)
 
-Bounds are the measurements plus ~15-20%.
+Bounds: two-sided about the exact value (4, 16, 64; shock at R = t/3; 0 for the scatters), the measured error
+times 1.05-1.15 (the runs are deterministic: Warp and Taichi agree to 1e-12, and a 1e-13 perturbation of the
+initial positions moves every metric by < 1e-11; alpha_u = 3.5 instead of 4 gives 50.75 in 3D),
+e.g. |rho_2 - 64| <= 1.05 x 12.39 in 3D; regression windows (+-10%) for the seed's documented failure.
 """
 
 import pytest
@@ -30,39 +33,44 @@ def noh(target, dim, n, settings=()):
 def test_noh_1d(target):
     metrics, summary = noh(target, 1, 100)
     assert metrics["post_shock_density_exact"] == 4.0
-    assert abs(metrics["post_shock_density_error"]) < 1e-3
-    assert abs(metrics["shock_radius_error"]) < 0.02
-    assert metrics["post_shock_speed_rms"] < 1e-3 and metrics["post_shock_density_scatter"] < 1e-3
-    assert abs(summary["energy_error"]) < 8e-4
+    assert abs(metrics["post_shock_density"] - 4.0) <= 1.1 * 1.733e-3  # exact 4 (gamma + 1)/(gamma - 1)
+    assert abs(metrics["shock_radius_error"]) <= 1.1 * 1.594e-2  # exact R = t/3
+    # behind the shock the gas is at rest at one density (exact: 0 and 0)
+    assert metrics["post_shock_speed_rms"] <= 1.15 * 8.87e-6
+    assert metrics["post_shock_density_scatter"] <= 1.15 * 2.46e-4
+    assert abs(summary["energy_error"]) <= 1.1 * 6.31e-4  # exact: conserved
 
 
 def test_noh_2d(target):
     metrics, _ = noh(target, 2, 40)
     assert metrics["post_shock_density_exact"] == pytest.approx(16.0)
-    assert abs(metrics["post_shock_density_error"]) < 0.05
-    assert abs(metrics["shock_radius_error"]) < 0.07
-    assert metrics["post_shock_speed_rms"] < 0.02  # measured 0.016 (0.019 without conduction, 0.011 seed's)
-    assert metrics["post_shock_entropy_scatter"] < 0.025  # measured 0.018 (0.234 without conduction)
+    assert abs(metrics["post_shock_density"] - 16.0) <= 1.1 * 0.666  # exact 16
+    assert abs(metrics["shock_radius_error"]) <= 1.1 * 5.93e-2  # exact R = t/3
+    assert metrics["post_shock_speed_rms"] <= 1.15 * 1.567e-2  # exact 0 (0.019 without conduction, 0.011 seed's)
+    assert metrics["post_shock_entropy_scatter"] <= 1.15 * 1.751e-2  # exact 0 (0.234 without conduction)
 
 
 def test_noh_3d_coarse(target):
     metrics, _ = noh(target, 3, 12)
     assert metrics["post_shock_density_exact"] == pytest.approx(64.0)
-    assert metrics["post_shock_density"] > 48.0  # measured 51.6 (the seed's scheme 15.2, below)
-    assert abs(metrics["shock_radius_error"]) < 0.22  # measured 0.189
+    assert abs(metrics["post_shock_density"] - 64.0) <= 1.05 * 12.39  # exact 64 (the seed's scheme 15.2, below)
+    assert abs(metrics["shock_radius_error"]) <= 1.1 * 0.1886  # exact R = t/3
     # the scene's default (reconstructed viscosity and conduction): a quiet post-shock state, each particle
-    # near one entropy (measured rms speed 0.025, density scatter 0.012, ln A scatter 0.007)
-    assert metrics["post_shock_speed_rms"] < 0.03 and metrics["post_shock_density_scatter"] < 0.015
-    assert metrics["post_shock_entropy_scatter"] < 0.01
+    # near one entropy (exact: rms speed, density scatter and ln A scatter 0)
+    assert metrics["post_shock_speed_rms"] <= 1.15 * 0.02471
+    assert metrics["post_shock_density_scatter"] <= 1.15 * 0.01210
+    assert metrics["post_shock_entropy_scatter"] <= 1.15 * 0.006685
     alone, _ = noh(target, 3, 12, settings=["conduction=false"])
     # without conduction less compression, and the shock heats the particles unevenly (measured 41.3, ln A
     # scatter 0.361, rms speed 0.078)
-    assert alone["post_shock_density"] > 36.0
-    assert alone["post_shock_entropy_scatter"] > 10.0 * metrics["post_shock_entropy_scatter"]
-    assert alone["post_shock_speed_rms"] < 0.095 and alone["post_shock_density_scatter"] < 0.135
+    assert abs(alone["post_shock_density"] - 64.0) <= 1.05 * 22.68  # exact 64
+    assert alone["post_shock_entropy_scatter"] > 30.0 * metrics["post_shock_entropy_scatter"]  # measured 54x
+    assert alone["post_shock_speed_rms"] <= 1.15 * 0.07775 and alone["post_shock_density_scatter"] <= 1.15 * 0.1128
     seed, _ = noh(target, 3, 12, settings=["viscosity_reconstruction=false", "conduction=false"])
     # the seed's viscosity heats the inflow: far less compression at the same resolution (measured 15.2)
-    assert 13.0 < seed["post_shock_density"] < 0.45 * metrics["post_shock_density"]
-    assert abs(seed["shock_radius_error"]) < 0.75
-    assert seed["post_shock_speed_rms"] < 0.04
-    assert seed["post_shock_entropy_median_error"] > 2.0  # measured 3.87: over-heated before the shock
+    assert seed["post_shock_density"] < 0.45 * metrics["post_shock_density"]
+    assert abs(seed["post_shock_density"] - 64.0) <= 1.03 * 48.78  # exact 64: the seed's viscosity fails here
+    assert abs(seed["shock_radius_error"]) <= 1.1 * 0.6753
+    assert seed["post_shock_speed_rms"] <= 1.15 * 0.03164
+    # over-heated before the shock (exact: 0; a documented failure, so a window about the measured 3.870)
+    assert 0.9 * 3.870 <= seed["post_shock_entropy_median_error"] <= 1.1 * 3.870

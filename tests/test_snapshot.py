@@ -37,7 +37,9 @@ def write(path, data, **kw):
     kw.setdefault("time", 0.125)
     kw.setdefault("box_size", (1.0, 0.5, 0.0))
     kw.setdefault("dim", 2)
-    write_snapshot(path, **kw, **data)
+    datasets = {FIELDS.get(key, key): value for key, value in data.items() if key != "ids"}
+    datasets["ParticleIDs"] = data["ids"]
+    write_snapshot(path, datasets=datasets, **kw)
 
 
 def test_snapshot_name():

@@ -26,7 +26,7 @@ def test_alpha_rises_at_the_sod_shock(target):
     backend, device = target
     summary = run_scene("sod", dim=1, n=320, backend=backend, device=device, progress=False,
                         settings=["viscosity_switch=morris-monaghan", "alpha=0.1", "alpha_min=0.1"])
-    data = summary["simulation"].particles()
+    data = summary.particles
     x = data["pos"][:, 0]
     shock = (x > 0.30) & (x < 0.40)  # the shock sits at 0.35 at t = 0.2
     quiet = (x > -0.6) & (x < -0.3)  # undisturbed gas between the two rarefactions
@@ -42,7 +42,7 @@ def test_switch_forces_equal_the_equations(target):
     sim = make_sim(particles, domain, target, viscosity_switch="morris-monaghan")
     alpha = rng.uniform(0.1, 2.0, sim.n)
     sim.backend.copy_into(sim.arrays["alpha_visc"], alpha)
-    sim._compute_forces()
+    sim.compute_forces()
     data = by_id(sim.particles())
     accel_one, _ = forces(data, domain, gamma=5.0 / 3.0, alpha=1.0, viscosity=False)
     # the viscous part with alpha_ij = (alpha_i + alpha_j) / 2, added to the reference's inviscid forces

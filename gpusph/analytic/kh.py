@@ -166,7 +166,8 @@ def mode_amplitude(pos: np.ndarray, vel: np.ndarray, volume: np.ndarray, wavelen
 
 def fit_growth_rate(times, amplitudes, low: float, high: float) -> tuple[float, int]:
     """Least-squares slope of ln M(t) over the samples with low <= M <= high (the linear phase, after the
-    seed's transient and before saturation), and how many samples it used (nan with fewer than 3)."""
+    seeded perturbation's transient and before saturation), and how many samples it used (nan with fewer
+    than 3)."""
     times, amplitudes = np.asarray(times, dtype=float), np.asarray(amplitudes, dtype=float)
     sel = (amplitudes >= low) & (amplitudes <= high)
     # only the first contiguous run: a saturated, oscillating M may re-enter the window later

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 
 from ..errors import UserError
-from .base import BACKENDS, DEVICES, PRECISIONS, Backend, KernelConfig
+from .base import BACKENDS, DEVICES, PRECISIONS, Backend
 
 # The CPU default is the faster framework on the CPU: Taichi's CPU backend is multithreaded, Warp's runs a
 # kernel on one thread (measured by `gpusph bench`, see the README).
@@ -37,4 +37,4 @@ def make_backend(backend: str | None = None, device: str | None = None, precisio
 _INSTANCES: dict = {}
 
 
-__all__ = ["BACKENDS", "DEVICES", "PRECISIONS", "Backend", "KernelConfig", "make_backend", "DEFAULT_BACKEND"]
+__all__ = ["BACKENDS", "DEVICES", "PRECISIONS", "Backend", "make_backend", "DEFAULT_BACKEND"]

@@ -12,8 +12,8 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import UserError
-from . import codegen
-from .base import Backend
+from ..source import codegen, fields
+from .base import Backend, kernel_source
 
 _initialised_arch = None  # the arch Taichi was initialised for in this process
 
@@ -43,7 +43,7 @@ class TaichiBackend(Backend):
         ti = self.ti = _import_taichi(device)
         self.real = ti.f64 if precision == "f64" else ti.f32
         self.vec = ti.types.vector(3, self.real)
-        self._dtypes = {codegen.REAL_ARRAY: self.real, codegen.VEC_ARRAY: self.vec, codegen.INT_ARRAY: ti.i32}
+        self._dtypes = {fields.REAL: self.real, fields.VEC: self.vec, fields.INT: ti.i32}
 
     def primitives(self) -> dict[str, Any]:
         ti = self.ti
@@ -61,12 +61,12 @@ class TaichiBackend(Backend):
         }
 
     def device_function(self, f: Callable, namespace: dict) -> Callable:
-        annotations = {arg: self.ti.template() for arg in f.gpusph_array_args}
+        annotations = {arg: self.ti.template() for arg in codegen.array_arguments(f)}
         return self.ti.func(codegen.rebind(f, namespace, annotations))
 
-    def make_kernel(self, spec: codegen.KernelSpec, namespace: dict) -> Callable:
-        source = codegen.kernel_source(spec, lambda kind: f"A_{kind}", "    for i in range(n):\n", "        ")
-        kernel = self.ti.kernel(codegen.exec_generated(source, namespace, spec.name))
+    def make_kernel(self, item: Callable, kinds: dict[str, str], namespace: dict) -> Callable:
+        source = kernel_source(item, kinds, "    for i in range(n):\n", "        ")
+        kernel = self.ti.kernel(codegen.exec_generated(source, namespace, item.__name__ + "_kernel"))
 
         def launch(n: int, *arrays):
             if n > 0:

@@ -11,8 +11,8 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import UserError
-from . import codegen
-from .base import Backend
+from ..source import codegen, fields
+from .base import Backend, kernel_source
 
 
 def _import_warp():
@@ -36,8 +36,7 @@ class WarpBackend(Backend):
         self.wp_device = wp.get_device("cuda:0" if device == "cuda" else "cpu")
         self.real = wp.float64 if precision == "f64" else wp.float32
         self.vec = wp.vec3d if precision == "f64" else wp.vec3f
-        self._types = {codegen.REAL_ARRAY: self.real, codegen.VEC_ARRAY: self.vec, codegen.INT_ARRAY: wp.int32}
-        self._module = None
+        self._types = {fields.REAL: self.real, fields.VEC: self.vec, fields.INT: wp.int32}
 
     def primitives(self) -> dict[str, Any]:
         wp = self.wp
@@ -70,9 +69,10 @@ class WarpBackend(Backend):
         annotations = {arg: typing.Any for arg in codegen.argument_names(f)}
         return self.wp.func(codegen.rebind(f, namespace, annotations), module=namespace["__name__"])
 
-    def make_kernel(self, spec: codegen.KernelSpec, namespace: dict) -> Callable:
-        source = codegen.kernel_source(spec, lambda kind: f"A_{kind}", "    i = wp.tid()\n", "    ")
-        kernel = self.wp.kernel(codegen.exec_generated(source, namespace, spec.name), module=namespace["__name__"])
+    def make_kernel(self, item: Callable, kinds: dict[str, str], namespace: dict) -> Callable:
+        source = kernel_source(item, kinds, "    i = wp.tid()\n", "    ")
+        name = item.__name__ + "_kernel"
+        kernel = self.wp.kernel(codegen.exec_generated(source, namespace, name), module=namespace["__name__"])
         wp, device = self.wp, self.wp_device
 
         def launch(n: int, *arrays):
@@ -85,7 +85,7 @@ class WarpBackend(Backend):
         return self.wp.zeros(max(n, 1), dtype=self._types[kind], device=self.wp_device)
 
     def from_numpy(self, kind: str, values: np.ndarray) -> Any:
-        dtype = np.int32 if kind == codegen.INT_ARRAY else self.np_real
+        dtype = np.int32 if kind == fields.INT else self.np_real
         return self.wp.array(np.ascontiguousarray(values, dtype=dtype), dtype=self._types[kind], device=self.wp_device)
 
     def to_numpy(self, array: Any) -> np.ndarray:

@@ -38,8 +38,7 @@ def run_accuracy(backends=("taichi", "warp"), devices=("cpu",), precisions=("f64
         for backend, device, precision, variant, n in itertools.product(backends, devices, precisions, variants, ns):
             settings = [f"{k}={v}" for k, v in variant.items()]
             summary = run_scene(scene, dim=dim, n=n, backend=backend, device=device, precision=precision,
-                                settings=settings, progress=False)
-            summary.pop("simulation")
+                                settings=settings, progress=False).summary
             metrics = summary.get("metrics", {})
             record = {
                 "scene": scene, "dim": dim, "n": n, "n_particles": summary["n_particles"], "backend": backend,

@@ -1,7 +1,11 @@
-"""The seed's Taylor-Sedov comparison of formulations, and the cost of each term of the force pass.
+"""The Taylor-Sedov comparison of formulations in Springel's lecture, and the cost of each term of the force pass.
 
-``run_formulations``: the same 3D Sedov blast (``gpusph.scenes.sedov``) with every formulation: the total
-energy error at the end and the shock radius against R(t) = beta (E t^2 / rho)^(1/5), beta = 1.15167.
+``run_formulations``: the same 3D Sedov blast (``gpusph.scenes.sedov``) with every formulation, to the end
+time: the total energy error at the end and its largest excursion, the shock radius against
+R(t) = beta (E t^2 / rho)^(1/5), beta = 1.15167, and the peak density. Formulations that evolve u get the
+thermal time step (``Parameters.thermal_courant``); one whose u still falls to zero at a finite rate is run
+again with an explicit energy floor a tenth of the background's u, and the record says how many
+particle-steps the floor held.
 
 ``run_terms``: force-pass time with and without each optional term, on the given backends: the terms that
 are off are not in the compiled code ("skip what a scene doesn't need").
@@ -11,38 +15,51 @@ from __future__ import annotations
 
 import time
 
-from ..errors import UserError
-from ..physics.formulations import FORMULATIONS
+from ..configuration import FORMULATIONS
+from ..errors import SimulationError
+from ..physics.formulations import formulation as formulation_module
 from ..run import run_scene
+from ..scenes import sedov
 from ..simulation import Parameters, Simulation
 from .throughput import uniform_box
 
+FLOOR_FRACTION = 0.1  # the energy floor, where a formulation needs one, in units of the background's u
 
-def run_formulations(n: int = 24, dim: int = 3, backend: str | None = None, device: str = "cpu",
+
+def run_formulations(n: int = 32, dim: int = 3, backend: str | None = None, device: str = "cpu",
                      precision: str = "f64", log=print) -> list[dict]:
     records = []
+    gamma = sedov.DEFAULT_PARAMETERS["gamma"]
+    u_background = sedov.SETTINGS["p_background"] / ((gamma - 1.0) * sedov.SETTINGS["rho"])
     for formulation in FORMULATIONS:
+        settings = [f"formulation={formulation}"]
+        stopped = None
         try:
             summary = run_scene("sedov", dim=dim, n=n, backend=backend, device=device, precision=precision,
-                                settings=[f"formulation={formulation}"], progress=False)
-        except (UserError, RuntimeError) as exc:  # a formulation that blows up is a result too
-            records.append({"formulation": formulation, "n": n, "failed": str(exc), "backend": backend,
-                            "device": device, "precision": precision})
-            log(f"{formulation}: failed: {exc}")
-            continue
-        summary.pop("simulation")
+                                settings=settings, progress=False).summary
+        except SimulationError as exc:  # u falls to zero at a finite rate: run again with a floor
+            stopped = str(exc)
+            log(f"{formulation}: {stopped}; again with an energy floor")
+            settings.append(f"energy_floor={FLOOR_FRACTION * u_background:g}")
+            summary = run_scene("sedov", dim=dim, n=n, backend=backend, device=device, precision=precision,
+                                settings=settings, progress=False).summary
         m = summary["metrics"]
-        record = {"formulation": formulation, "n": n, "n_particles": summary["n_particles"],
-                  "steps": summary["steps"], "energy_error": summary["energy_error"],
-                  "max_energy_error": summary.get("max_energy_error"),
+        record = {"formulation": formulation, "thermal": formulation_module(formulation).THERMAL, "n": n,
+                  "n_particles": summary["n_particles"], "t_end": summary["time"], "steps": summary["steps"],
+                  "thermal_limited_steps": summary["thermal_limited_steps"],
+                  "without_floor": stopped, "floored_particle_steps": summary["floored_particle_steps"],
+                  "energy_floor": FLOOR_FRACTION * u_background if stopped else None,
+                  "energy_error": summary["energy_error"], "max_energy_error": summary["max_energy_error"],
                   "shock_radius": m.get("shock_radius"), "shock_radius_exact": m.get("shock_radius_exact"),
                   "shock_radius_error": m.get("shock_radius_error"), "density_peak": m.get("density_peak"),
                   "L1_density": m.get("L1_density"), "wall_s": summary["loop_s"], "backend": summary["backend"],
                   "device": device, "precision": precision}
         records.append(record)
-        log(f"{formulation}: energy error {record['energy_error']:+.2e}, shock radius {record['shock_radius']:.4f} "
-            f"vs {record['shock_radius_exact']:.4f} ({record['shock_radius_error']:+.2%}), peak density "
-            f"{record['density_peak']:.2f}")
+        log(f"{formulation}: energy error {record['energy_error']:+.2e} (largest {record['max_energy_error']:.2e}), "
+            f"shock radius {record['shock_radius']:.4f} vs {record['shock_radius_exact']:.4f} "
+            f"({record['shock_radius_error']:+.2%}), peak density {record['density_peak']:.2f}, "
+            f"{record['thermal_limited_steps']} steps set by the thermal step, "
+            f"{record['floored_particle_steps']} particle-steps on the floor")
     return records
 
 
@@ -65,11 +82,11 @@ def run_terms(n: int = 20000, backends=("taichi", "warp"), device: str = "cpu", 
             particles, domain = uniform_box(n)
             sims[label] = Simulation(particles, domain, Parameters(**overrides), backend=backend, device=device,
                                      precision=precision)
-            sims[label]._force_pass()
+            sims[label].force_pass()
         best = {(label, phase): float("inf") for label in sims for phase in ("density", "force")}
         for _ in range(rounds):
             for label, sim in sims.items():
-                for phase, run_pass in (("density", sim._density_pass), ("force", sim._force_pass)):
+                for phase, run_pass in (("density", sim.density_pass), ("force", sim.force_pass)):
                     sim.backend.synchronize()
                     start = time.perf_counter()
                     for _ in range(repeats):

@@ -32,16 +32,9 @@ SMOOTHING_LENGTH_CONVENTION = (
     "kernel support radius h: W(r, h) = 0 for r >= h (GADGET/yt convention)"
 )
 
-_STANDARD_FIELDS = (
-    ("Coordinates", "coordinates", 2),
-    ("Velocities", "velocities", 2),
-    ("Masses", "masses", 1),
-    ("InternalEnergy", "internal_energy", 1),
-    ("Density", "density", 1),
-    ("SmoothingLength", "smoothing_length", 1),
-    ("Entropy", "entropy", 1),
-    ("Pressure", "pressure", 1),
-)
+# the datasets every gas snapshot holds, with their rank: (N, 3) or (N,)
+STANDARD_DATASETS = {"Coordinates": 2, "Velocities": 2, "Masses": 1, "InternalEnergy": 1, "Density": 1,
+                     "SmoothingLength": 1, "Entropy": 1, "Pressure": 1}
 
 
 def snapshot_name(index):
@@ -116,38 +109,35 @@ def _check_parameter(key, value, header):
         raise TypeError(f"parameter {key!r} must be str/int/float/bool, got {type(value).__name__}")
 
 
-def write_snapshot(path, *, time, box_size, dim, coordinates, velocities, ids, masses,
-                   internal_energy, density, smoothing_length, entropy, pressure,
-                   extra_datasets=None, attributes=None, parameters=None):
+def write_snapshot(path, *, time, box_size, dim, datasets, extra_datasets=None, attributes=None, parameters=None):
     """Write one gas-particle snapshot atomically to ``path``.
 
-    ``coordinates`` and ``velocities`` are (N, 3) (zeros in unused
-    dimensions), the other per-particle arrays (N,).  Float arrays keep their
-    float32/float64 dtype; ids are stored as uint64.  ``extra_datasets``
-    (name -> (N, ...) array) go to ``/PartType0`` as well, ``attributes``
-    are extra ``/Header`` attributes and ``parameters`` become attributes of
-    a ``/Parameters`` group (values str/int/float/bool).
+    ``datasets`` maps GADGET dataset names to arrays: every name of ``STANDARD_DATASETS`` (Coordinates and
+    Velocities (N, 3), zeros in unused dimensions; the others (N,)) and ``ParticleIDs``. Float arrays keep
+    their float32/float64 dtype; ids are stored as uint64. ``extra_datasets`` (name -> (N, ...) array) go to
+    ``/PartType0`` as well, ``attributes`` are extra ``/Header`` attributes and ``parameters`` become
+    attributes of a ``/Parameters`` group (values str/int/float/bool).
     """
     # Validate everything before touching the file system.
-    coordinates = np.asarray(coordinates)
+    missing = [name for name in (*STANDARD_DATASETS, "ParticleIDs") if name not in datasets]
+    unknown = [name for name in datasets if name not in STANDARD_DATASETS and name != "ParticleIDs"]
+    if missing or unknown:
+        raise ValueError(f"snapshot datasets: missing {missing}, unknown {unknown}")
+    coordinates = np.asarray(datasets["Coordinates"])
     if coordinates.ndim != 2:
-        raise ValueError(f"coordinates must have shape (N, 3), got {coordinates.shape}")
+        raise ValueError(f"Coordinates must have shape (N, 3), got {coordinates.shape}")
     n = coordinates.shape[0]
-    given = dict(coordinates=coordinates, velocities=velocities, masses=masses,
-                 internal_energy=internal_energy, density=density,
-                 smoothing_length=smoothing_length, entropy=entropy, pressure=pressure)
-    datasets = {name: _float_array(arg, given[arg], ndim, n)
-                for name, arg, ndim in _STANDARD_FIELDS}
-    datasets["ParticleIDs"] = _ids_array(ids, n)
+    written = {name: _float_array(name, datasets[name], ndim, n) for name, ndim in STANDARD_DATASETS.items()}
+    written["ParticleIDs"] = _ids_array(datasets["ParticleIDs"], n)
     for name, value in (extra_datasets or {}).items():
-        if name in datasets or name in ("header", "parameters"):
+        if name in written or name in ("header", "parameters"):
             raise ValueError(f"extra dataset name {name!r} is reserved")
         arr = np.asarray(value)
         if arr.ndim == 0 or arr.shape[0] != n:
             raise ValueError(f"extra dataset {name!r} must have length {n} along axis 0")
-        datasets[name] = arr
+        written[name] = arr
 
-    header = _header(time, box_size, dim, n, datasets["Coordinates"].dtype == np.float64)
+    header = _header(time, box_size, dim, n, written["Coordinates"].dtype == np.float64)
     for key, value in (attributes or {}).items():
         if key in header:
             raise ValueError(f"attribute {key!r} clashes with a standard Header attribute")
@@ -168,7 +158,7 @@ def write_snapshot(path, *, time, box_size, dim, coordinates, velocities, ids, m
             for key, value in parameters.items():
                 par.attrs[key] = _attr(value)
         part = f.create_group("PartType0")
-        for key, arr in datasets.items():
+        for key, arr in written.items():
             part.create_dataset(key, data=arr)
         part["SmoothingLength"].attrs["convention"] = _attr(SMOOTHING_LENGTH_CONVENTION)
 

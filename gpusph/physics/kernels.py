@@ -1,11 +1,12 @@
-"""SPH smoothing kernels, written once as shared source (see ``gpusph.backends.codegen``).
+"""SPH smoothing kernels, written once as shared source (see ``gpusph.source.codegen``).
 
-Convention (GADGET, the seed lecture): ``h`` is the kernel's *support radius*, W(r, h) = 0 for r >= h.
+Convention (GADGET, Springel's 2010/2014 SPH lecture notes): ``h`` is the kernel's *support radius*,
+W(r, h) = 0 for r >= h.
 A kernel is W(r, h) = sigma_d / h^d * w(u) with u = r / h; its gradient is
 grad_i W(r_ij, h) = sigma_d / h^(d+1) * w'(u) * r_ij / r, and the h-derivative that enters the grad-h terms
 is dW/dh = -sigma_d / h^(d+1) * (d w(u) + u w'(u)).
 
-Cubic spline (Monaghan & Lattanzio 1985 in the seed's form, support radius h):
+Cubic spline (Monaghan & Lattanzio 1985 in the form of Springel's lecture notes, support radius h):
     w(u) = 1 - 6u^2 + 6u^3     for 0 <= u <= 1/2,
     w(u) = 2 (1 - u)^3         for 1/2 < u <= 1,
 with sigma_d = 4/3, 40/(7 pi), 8/pi in 1, 2, 3 dimensions.
@@ -15,23 +16,23 @@ import math
 
 import numpy as np
 
-from ..backends.codegen import shared
+from ..source.codegen import shared
 
 CUBIC_SPLINE_NORM = {1: 4.0 / 3.0, 2: 40.0 / (7.0 * math.pi), 3: 8.0 / math.pi}
 
 # Neighbour numbers of the cubic spline (weighted, N_ngb = V_d h^d rho / m): 3D 48 as GADGET (DesNumNgb) and
-# SWIFT; 2D 15; 1D 4, i.e. h = 2 dx, where the cubic spline sums to exactly 1 on a lattice (with 5, h = 2.5 dx,
-# a uniform 1D lattice is off by 2.6e-3 and the Sod L1 error nearly doubles: measured, see the README).
+# SWIFT; 2D 15; 1D 4, i.e. h = 2 dx, where the cubic spline sums to exactly 1 on a lattice (a larger h biases
+# a uniform 1D lattice's density and the Sod error: the README's "Physics" section has the measurement).
 # Other kernels: see ``default_neighbours``.
 DEFAULT_NEIGHBOURS = {1: 4.0, 2: 15.0, 3: 48.0}
 RESOLUTION_ETA = 1.2348  # SWIFT's default: h_smooth = eta * mean spacing, h_smooth = H / gamma_K
 
-# Volume of the unit d-ball: the constraint of the seed (4 pi / 3) h^3 rho = M_sph and its analogues
+# Volume of the unit d-ball: the Springel & Hernquist (2002) constraint (4 pi / 3) h^3 rho = M_sph and its analogues
 # 2 h rho = M_sph (1D) and pi h^2 rho = M_sph (2D).
 UNIT_BALL_VOLUME = {1: 2.0, 2: math.pi, 3: 4.0 * math.pi / 3.0}
 
 
-@shared()
+@shared
 def cubic_spline_w(u):
     w = real(0.0)
     if u < real(0.5):
@@ -42,7 +43,7 @@ def cubic_spline_w(u):
     return w
 
 
-@shared()
+@shared
 def cubic_spline_dw(u):
     dw = real(0.0)
     if u < real(0.5):
@@ -53,7 +54,7 @@ def cubic_spline_dw(u):
     return dw
 
 
-# ---- further kernel shapes (issue: every kernel normalised in 1D/2D/3D, support radius h) ----
+# ---- further kernel shapes (each normalised in 1D, 2D and 3D, support radius h) ----
 # Non-dyadic constants are named: the compilers bind module floats at float64 (a Warp literal is float32).
 QUARTIC_KNOT_OUTER = 0.6  # 1.5 / 2.5
 QUARTIC_KNOT_INNER = 0.2  # 0.5 / 2.5
@@ -67,7 +68,7 @@ WENDLAND_C4_SLOPE = 56.0 / 3.0
 # (``kernel_norms``), not typed in.
 
 
-@shared()
+@shared
 def quartic_spline_w(u):
     w = real(0.0)
     if u < real(1.0):
@@ -82,7 +83,7 @@ def quartic_spline_w(u):
     return w
 
 
-@shared()
+@shared
 def quartic_spline_dw(u):
     dw = real(0.0)
     if u < real(1.0):
@@ -97,7 +98,7 @@ def quartic_spline_dw(u):
     return dw
 
 
-@shared()
+@shared
 def quintic_spline_w(u):
     w = real(0.0)
     if u < real(1.0):
@@ -112,7 +113,7 @@ def quintic_spline_w(u):
     return w
 
 
-@shared()
+@shared
 def quintic_spline_dw(u):
     dw = real(0.0)
     if u < real(1.0):
@@ -127,7 +128,7 @@ def quintic_spline_dw(u):
     return dw
 
 
-@shared()
+@shared
 def wendland_c2_w(u):
     w = real(0.0)
     if u < real(1.0):
@@ -139,7 +140,7 @@ def wendland_c2_w(u):
     return w
 
 
-@shared()
+@shared
 def wendland_c2_dw(u):
     dw = real(0.0)
     if u < real(1.0):
@@ -151,7 +152,7 @@ def wendland_c2_dw(u):
     return dw
 
 
-@shared()
+@shared
 def wendland_c4_w(u):
     w = real(0.0)
     if u < real(1.0):
@@ -163,7 +164,7 @@ def wendland_c4_w(u):
     return w
 
 
-@shared()
+@shared
 def wendland_c4_dw(u):
     dw = real(0.0)
     if u < real(1.0):
@@ -175,7 +176,7 @@ def wendland_c4_dw(u):
     return dw
 
 
-@shared()
+@shared
 def wendland_c6_w(u):
     w = real(0.0)
     if u < real(1.0):
@@ -189,7 +190,7 @@ def wendland_c6_w(u):
     return w
 
 
-@shared()
+@shared
 def wendland_c6_dw(u):
     dw = real(0.0)
     if u < real(1.0):
@@ -243,6 +244,15 @@ def kernel_norms(name: str) -> dict:
 KERNELS = ("cubic", "quartic", "quintic", "wendland_c2", "wendland_c4", "wendland_c6")
 
 
+def kernel_shape(name: str) -> tuple[str, str, dict]:
+    """The shared functions w(u) and w'(u) of kernel ``name`` and its normalisation sigma_d per dimension:
+    a configuration binds them as ``kernel_w`` and ``kernel_dw``."""
+    if name == "cubic":
+        return "cubic_spline_w", "cubic_spline_dw", CUBIC_SPLINE_NORM
+    stem = {"quartic": "quartic_spline", "quintic": "quintic_spline"}.get(name, name)
+    return f"{stem}_w", f"{stem}_dw", kernel_norms(name)
+
+
 def kernel_gamma(name: str, dim: int) -> float:
     """H / h_smooth with h_smooth = 2 sigma, sigma^2 = int r^2 W dV / d (Dehnen & Aly 2012; SWIFT's gamma_K)."""
     from numpy.polynomial import polynomial as P
@@ -261,7 +271,7 @@ def default_neighbours(name: str, dim: int) -> float:
     return round(UNIT_BALL_VOLUME[dim] * (RESOLUTION_ETA * kernel_gamma(name, dim)) ** dim, 1)
 
 
-@shared()
+@shared
 def inverse_h_power(h_inv):
     """h^-d for the scene's dimension (static, so no pow() at run time)."""
     result = h_inv
@@ -272,34 +282,35 @@ def inverse_h_power(h_inv):
     return result
 
 
-@shared()
+@shared
 def kernel_norm(h_inv):
     """sigma_d / h^d: W(r, h) = kernel_norm(1/h) w(r/h). Loops hoist it out of their neighbour sums."""
     return real(KERNEL_NORM) * inverse_h_power(h_inv)
 
 
-@shared()
+@shared
 def h_derivative_shape(u):
-    """d w(u) + u w'(u): dW/dh = -sigma_d / h^(d+1) times this (the grad-h term of the seed)."""
+    """d w(u) + u w'(u): dW/dh = -sigma_d / h^(d+1) times this (the grad-h term of Springel & Hernquist 2002)."""
     return real(DIM_REAL) * kernel_w(u) + u * kernel_dw(u)
 
 
-@shared()
+@shared
 def kernel_value(r, h):
     """W(r, h): the kernel of the scene (``kernel_w`` is bound to the chosen shape)."""
     h_inv = real(1.0) / h
     return kernel_norm(h_inv) * kernel_w(r * h_inv)
 
 
-@shared()
+@shared
 def kernel_gradient_magnitude(r, h):
     """dW/dr (r, h), zero outside the support; grad_i W = dW/dr * r_ij / r."""
     h_inv = real(1.0) / h
     return kernel_norm(h_inv) * h_inv * kernel_dw(r * h_inv)
 
 
-@shared()
+@shared
 def kernel_h_derivative(r, h):
-    """dW/dh (r, h) = -sigma / h^(d+1) (d w + u w'): the grad-h term of the density (seed, f_i)."""
+    """dW/dh (r, h) = -sigma / h^(d+1) (d w + u w'): the grad-h term of the density (f_i of Springel & Hernquist
+    2002)."""
     h_inv = real(1.0) / h
     return -kernel_norm(h_inv) * h_inv * h_derivative_shape(r * h_inv)

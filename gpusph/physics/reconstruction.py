@@ -1,10 +1,10 @@
 """Slope-limited reconstruction of the velocity jump that the artificial viscosity sees.
 
-The seed's viscosity acts on every approaching pair, with a strength set by the raw velocity difference
-w_ij = v_ij . r_ij / |r_ij|. In a smooth compression (a converging inflow, say) w_ij ~ h |grad v| is not zero,
-so the viscosity heats gas that no shock has reached; the heat scales as h, which makes an otherwise
-second-order scheme first order. In Noh's implosion the pre-heated, decelerated inflow is what keeps the
-3D post-shock density far below 64.
+The Monaghan (1997) signal-velocity viscosity acts on every approaching pair, with a strength set by the raw
+velocity difference w_ij = v_ij . r_ij / |r_ij|. In a smooth compression (a converging inflow, say)
+w_ij ~ h |grad v| is not zero, so the viscosity heats gas that no shock has reached; the heat scales as h,
+which makes an otherwise second-order scheme first order. In Noh's implosion the pre-heated, decelerated
+inflow is what keeps the 3D post-shock density far below 64.
 
 The remedy of finite-volume schemes, carried to SPH by Christensen (1990), Frontiere, Raskin & Owen (2017,
 CRKSPH) and Rosswog (2020, MAGMA2, eq. 27-31): extrapolate each velocity linearly from its particle to the
@@ -21,7 +21,7 @@ and falls to zero when the slopes disagree in sign or size. Pairs closer than th
 (particles starting to interpenetrate) get full dissipation back through a Gaussian in eta = r / h (Rosswog
 2020 eq. 31).
 
-Two choices of gpusph keep the properties the seed's viscosity has: the reconstructed approach speed is
+Two choices of gpusph keep the properties the Monaghan (1997) viscosity has: the reconstructed approach speed is
 clipped to [w_ij, 0] (the reconstruction only removes dissipation, never adds any, and receding pairs get
 none), and the heating term keeps the raw w_ij, so total energy is conserved exactly and the entropy change
 of every pair is non-negative. G is the linearly exact estimate G = D C^-1 (Price 2012 eq. 52-53 in the
@@ -29,13 +29,13 @@ matrix form of Frontiere et al. 2017), with particle masses as weights: exact fo
 particle arrangement.
 """
 
-from ..backends.codegen import shared
+from ..source.codegen import shared
 
 CLOSE_PAIR_WIDTH = 0.1  # width of the close-pair Gaussian in units of the support radius (Rosswog's 0.2 h)
 MIN_DETERMINANT = 1.0e-2  # det C below this times rho^d: too one-sided a neighbourhood to correct
 
 
-@shared()
+@shared
 def corrected_gradient_row(row_sums, c_x, c_y, c_z, rho):
     """One row of G = D C^-1 from its row of D = sum_j m_j (v_j - v_i) (x) grad_i W_ij and the rows of
     C = sum_j m_j (x_j - x_i) (x) grad_i W_ij (C = rho I for a uniform neighbourhood). The columns of C^-1 are
@@ -49,7 +49,7 @@ def corrected_gradient_row(row_sums, c_x, c_y, c_z, rho):
     return row
 
 
-@shared()
+@shared
 def slope_limiter(slope_i, slope_j):
     """Phi = 4 A / (1 + A)^2 with A = slope_i / slope_j, written symmetrically as 4 s_i s_j / (s_i + s_j)^2
     (at most 1; zero for slopes of opposite sign or when both vanish)."""
@@ -60,7 +60,7 @@ def slope_limiter(slope_i, slope_j):
     return phi
 
 
-@shared()
+@shared
 def close_pair_factor(eta, eta_crit):
     """1 for eta = r / max(h_i, h_j) beyond the mean spacing eta_crit; a Gaussian towards 0 inside it."""
     factor = real(1.0)
@@ -70,7 +70,7 @@ def close_pair_factor(eta, eta_crit):
     return factor
 
 
-@shared()
+@shared
 def reconstructed_approach(w_ij, d, r_inv, jump_i, jump_j, eta, eta_crit, residual):
     """The approach speed the viscosity is given: w_ij minus the part the two linear extrapolations explain.
 

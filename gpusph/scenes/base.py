@@ -1,8 +1,18 @@
 """What a scene is: initial conditions, a box, default parameters, an end time and a reference to compare.
 
-A scene module defines ``NAME``, ``DESCRIPTION``, ``RESOLUTION_HELP`` (what ``--n`` means), ``DIMS``,
-``DEFAULT_N`` (per dimension), ``SETTINGS`` (its own ``--set`` keys with defaults) and
-``build(dim, n, settings) -> Setup``.
+A scene module defines (``SCENE_PROTOCOL``, checked when ``gpusph.scenes`` is imported):
+
+* ``NAME``, ``DESCRIPTION`` (the help text), ``RESOLUTION_HELP`` (what ``--n`` means);
+* ``DIMS`` (the dimensions it runs in, the first the default) and ``DEFAULT_N`` (``--n`` per dimension);
+* ``SETTINGS``: its own ``--set`` keys with their defaults (each value's type is the type a --set value must
+  have);
+* ``DEFAULT_PARAMETERS``: the ``Parameters`` fields it sets differently from the engine's defaults (a --set
+  of a parameter overrides them);
+* ``build(dim, n, settings, parameters) -> Setup``: ``settings`` is ``SETTINGS`` with the --set values
+  applied, ``parameters`` the checked ``Parameters`` (engine defaults, then ``DEFAULT_PARAMETERS``, then
+  --set); ``gpusph.run.build_scene`` has already checked that ``dim`` is in ``DIMS`` and that n >= 1.
+
+``gpusph.scenes.common`` holds the helpers that several scenes share.
 """
 
 from __future__ import annotations
@@ -42,6 +52,25 @@ PARAMETER_TYPES = {key: declared_type(hint) for key, hint in typing.get_type_hin
                    if key in PARAMETER_KEYS}
 
 
+SCENE_PROTOCOL = ("NAME", "DESCRIPTION", "RESOLUTION_HELP", "DIMS", "DEFAULT_N", "SETTINGS", "DEFAULT_PARAMETERS",
+                  "build")
+
+
+def check_scene_module(module) -> None:
+    """A TypeError naming what a scene module lacks of ``SCENE_PROTOCOL`` (a programming error, at import)."""
+    missing = [name for name in SCENE_PROTOCOL if not hasattr(module, name)]
+    if missing:
+        raise TypeError(f"scene module {module.__name__} does not define {', '.join(missing)}")
+    if not callable(module.build):
+        raise TypeError(f"scene module {module.__name__}: build is not callable")
+    without_n = [dim for dim in module.DIMS if dim not in module.DEFAULT_N]
+    if without_n:
+        raise TypeError(f"scene module {module.__name__}: DEFAULT_N has no entry for dim {without_n}")
+    unknown = sorted(set(module.DEFAULT_PARAMETERS) - set(PARAMETER_KEYS))
+    if unknown:
+        raise TypeError(f"scene module {module.__name__}: DEFAULT_PARAMETERS names no Parameters field {unknown}")
+
+
 def parse_value(text: str):
     """A --set value: bool, int, float or string."""
     lowered = text.lower()
@@ -66,7 +95,7 @@ def parse_settings(pairs, scene_settings: dict) -> tuple[dict, dict]:
         key, _, text = pair.partition("=")
         key = key.strip().replace("-", "_")
         value = parse_value(text.strip())
-        if key == "viscosity" and value == "none":  # the issue's spelling of "no artificial viscosity"
+        if key == "viscosity" and value == "none":  # "viscosity=none" reads as "no artificial viscosity"
             value = False
         if key in PARAMETER_KEYS:
             physics[key] = typed_value(key, value, PARAMETER_TYPES[key], text)

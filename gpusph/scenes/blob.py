@@ -6,7 +6,8 @@ radius R and density chi rho_ambient (``chi`` = 10) sits in pressure balance wit
 temperature, u = P / ((gamma - 1) rho), is 1/chi of the ambient one), at rest, in a periodic box of
 ``box_x`` x ``box_y`` x ``box_z`` = 10 R x 10 R x 30 R (Agertz's box), centred in x and y, its centre
 ``cloud_z`` = 5 R from the upstream face z = 0. The ambient gas moves along +z at v_wind = ``mach`` c
-(Agertz: Mach 2.7; ``--set mach=10`` is the seed's "Mach number 10 shock that strikes an overdense cloud").
+(Agertz: Mach 2.7; ``--set mach=10`` is the "Mach number 10 shock that strikes an overdense cloud" of
+Springel's lecture notes).
 gamma = 5/3.
 
 Particles have equal masses, so the cloud's spacing is chi^(1/3) = 2.15 times smaller than the ambient one.
@@ -46,11 +47,10 @@ where T is proportional to the specific internal energy u (one species):
 There is no analytic solution. Agertz et al. report that the mesh codes lose most of the cloud by ~2 tau_KH,
 while standard SPH keeps a large part of it to 4 tau_KH (the cloud's surface is held together by the spurious
 surface tension of the density-entropy formulation); artificial conduction (Price 2008: ``--set
-conduction=true``) lets the phases mix. Measured here (demos/blob.py, n = 6, 66,673 particles, f64): the
-surviving fraction is 0.49, 0.37, 0.33, 0.41 at 1, 2, 3, 4 tau_KH without conduction and 0.18, 0.00, 0.00,
-0.00 with it (alpha_u = 1); the rise after ~2.7 tau_KH without conduction comes as the periodic wind, having
-crossed the box, compresses the remaining cloud again. At n = 6 the cloud radius is only 2.7 kernel support radii,
-so the standard run loses more than Agertz's far better resolved SPH runs: these are not converged numbers.
+conduction=true``) lets the phases mix. Without conduction the surviving fraction rises again late in the run,
+as the periodic wind, having crossed the box, compresses the remaining cloud again; at the default n = 6 the
+cloud radius is only a few kernel support radii, so the results are not converged (measured surviving
+fractions: docs/results.md, "Blob").
 """
 
 from __future__ import annotations
@@ -61,13 +61,12 @@ import numpy as np
 
 from ..errors import UserError
 from ..grid import Domain
-from ..physics import kernels
-from ..physics.host import host_physics
+from ..host import host_physics
 from ..simulation import Parameters, Particles
 from .base import Setup
 from . import glass
+from .common import check_dim, check_ic, smoothing_length_guess
 from .lattice import cubic_lattice
-from .sedov import neighbour_number
 
 NAME = "blob"
 DESCRIPTION = ("Blob test (Agertz et al. 2007): a cloud of density contrast 10 in pressure balance, hit by a Mach 2.7 "
@@ -112,8 +111,7 @@ def check_settings(s: dict) -> None:
         raise UserError("blob: rho_threshold and u_threshold must be positive")
     if not s["t_end_kh"] >= 0:
         raise UserError(f"blob: t_end_kh must be >= 0 (got {s['t_end_kh']})")
-    if s["ic"] not in ("glass", "lattice"):
-        raise UserError(f"blob: ic must be 'glass' or 'lattice', not '{s['ic']}'")
+    check_ic(NAME, s["ic"])
     if s["ic"] == "glass" and s["glass_tile"] < 4:
         raise UserError(f"blob: glass_tile must be >= 4 (got {s['glass_tile']})")
 
@@ -175,8 +173,7 @@ def cloud_positions(centre: np.ndarray, radius: float, spacing: float, per_side:
 
 def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     s = settings
-    if dim != 3:
-        raise UserError(f"blob runs in 3D, not {dim}D")
+    check_dim(NAME, dim, DIMS)
     check_settings(s)
     gamma = parameters.gamma
     radius, chi = s["radius"], s["chi"]
@@ -200,8 +197,7 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     scales = time_scales(s, gamma)
     vel = np.zeros_like(pos)
     vel[n_cloud:, 2] = scales["v_wind"]  # the wind blows along +z; the cloud starts at rest
-    n_ngb = neighbour_number(parameters, 3)
-    h0 = (n_ngb * mass / (kernels.UNIT_BALL_VOLUME[3] * rho)) ** (1.0 / 3.0)
+    h0 = smoothing_length_guess(parameters.neighbour_number(3), mass, rho, 3)
     particles = Particles(pos=pos, vel=vel, mass=masses, entropy=entropy, h=h0)
     domain = Domain(dim=3, lower=(0.0, 0.0, 0.0), size=tuple(float(b) for b in box), periodic=(True, True, True))
 
@@ -259,8 +255,7 @@ def initial_cloud_gas_mass(particles: Particles, domain: Domain, parameters: Par
 
     mass = float(np.mean(particles.mass))
     rho_ambient_mean = float(np.sum(particles.mass)) / float(np.prod(domain.size))
-    n_ngb = neighbour_number(parameters, 3)
-    h_ambient = (n_ngb * mass / (kernels.UNIT_BALL_VOLUME[3] * rho_ambient_mean)) ** (1.0 / 3.0)
+    h_ambient = smoothing_length_guess(parameters.neighbour_number(3), mass, rho_ambient_mean, 3)
     box = np.asarray(domain.size, dtype=float)
     offset = particles.pos - centre
     offset -= box * np.round(offset / box)  # nearest periodic image

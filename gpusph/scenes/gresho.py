@@ -7,11 +7,11 @@ The initial state is the exact steady solution, so every later state is compared
 
 Initial conditions: a square lattice (``ic=lattice``, default) or a relaxed periodic glass tile
 (``ic=glass``) repeated over the box. The lattice is the default because the code's 2D glass tiles still
-have a 2% rms density scatter (measured), i.e. 3% pressure noise on P0 = 5, and the vortex does not do better on
-them (L1 0.173 against 0.167 at n = 64). The Balsara (1995) switch is on by default here (``--set
-balsara=false`` for plain alpha = 1 viscosity): the shear of the vortex is not a shock (measured at n = 64,
-t = 1: L1 0.216 without it, 0.167 with it). The default end time t = 1 is SWIFT's (GreshoVortex_2D); Springel (2010) and
-Hopkins (2015) also show t = 3 (``--t-end 3``).
+scatter in density, hence in pressure, and the vortex does no better on them. The Balsara (1995) switch is on
+by default here (``--set balsara=false`` for plain alpha = 1 viscosity): the shear of the vortex is not a
+shock, and the switch keeps the viscosity out of it (measured L1 errors: docs/results.md, "Scenes"). The
+default end time t = 1 is SWIFT's (GreshoVortex_2D); Springel (2010) and Hopkins (2015) also show t = 3
+(``--t-end 3``).
 
 Metrics: ``L1_vphi``, the particle-mean |v_phi - v_phi_exact(r)| over 0.02 < r < 0.6 (``gresho_l1``, the
 literature's norm), ``L1_pressure`` the same for P, and ``vphi_peak``, the largest binned mean v_phi (exact:
@@ -25,10 +25,10 @@ import numpy as np
 from ..analytic import gresho as gresho_solution
 from ..errors import UserError
 from ..grid import Domain
-from ..physics.host import host_physics
+from ..host import host_physics
 from ..simulation import Parameters, Particles
 from .base import Setup
-from .sedov import neighbour_number, radial_profile, uniform_positions
+from .common import check_dim, radial_profile, smoothing_length_guess, uniform_positions
 
 NAME = "gresho"
 DESCRIPTION = "Gresho-Chan vortex, 2D periodic unit box, rho = 1, P0 = 5, gamma = 5/3 (t_end = 1)"
@@ -37,20 +37,20 @@ DIMS = (2,)
 DEFAULT_N = {2: 64}
 SETTINGS = {"p0": 5.0, "ic": "lattice", "glass_tile": 16, "r_min": 0.02, "r_max": 0.6}
 DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "balsara": True}
+GLASS_TILE = 16  # the tile (particles per side) that glass_tile = 0 stands for
 CENTRE = (0.5, 0.5)
 
 
 def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     s = settings
-    if dim != 2:
-        raise UserError(f"gresho runs in 2D, not {dim}D")
+    check_dim(NAME, dim, DIMS)
     if not s["p0"] > 0:
         raise UserError("gresho: p0 must be positive")
     if not 0 <= s["r_min"] < s["r_max"]:
         raise UserError("gresho: need 0 <= r_min < r_max")
     if n < 8:
         raise UserError("gresho: --n must be at least 8")
-    pos = uniform_positions(2, n, s["ic"], s["glass_tile"], lower=0.0)
+    pos = uniform_positions(NAME, 2, n, s["ic"], s["glass_tile"] or GLASS_TILE, lower=0.0)
     n_total = len(pos)
     dx, dy = pos[:, 0] - CENTRE[0], pos[:, 1] - CENTRE[1]
     r = np.hypot(dx, dy)
@@ -63,8 +63,8 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     pressure = gresho_solution.gresho_pressure(r, s["p0"])
     entropy = host_physics(2).entropy_from_pressure(pressure, 1.0, gamma)
     mass = np.full(n_total, 1.0 / n_total)
-    n_ngb = neighbour_number(parameters, 2)
-    h0 = np.full(n_total, np.sqrt(n_ngb / (np.pi * n_total)))
+    # equal masses 1/N at rho = 1: the guess at unit mass and the number density N
+    h0 = smoothing_length_guess(parameters.neighbour_number(2), 1.0, np.full(n_total, float(n_total)), 2)
     particles = Particles(pos=pos, vel=vel, mass=mass, entropy=entropy, h=h0)
     domain = Domain(dim=2, lower=(0.0, 0.0, 0.0), size=(1.0, 1.0, 0.0), periodic=(True, True, False))
 

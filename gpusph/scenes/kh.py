@@ -9,9 +9,10 @@ problem of the profile; other codes quote 2.83): the mode amplitude M(t) should 
 until it saturates near t ~ 1.5.
 
 ``interface=sharp``: the same flow with a discontinuous density and velocity (the setup of Agertz et al.
-2007 in 2D, as Price 2008, the seed's KH comparison): standard SPH smooths the density across the contact,
-the pressure of the particles next to it is off ("spurious surface tension") and the instability is
-suppressed; Price's (2008) artificial conduction (``--set conduction=true``) removes the pressure blip.
+2007 in 2D, as Price 2008, the KH comparison of Springel's lecture notes): standard SPH smooths the density
+across the contact, the pressure of the particles next to it is off ("spurious surface tension") and the
+instability is suppressed; Price's (2008) artificial conduction (``--set conduction=true``) removes the
+pressure blip.
 ``seed_width`` > 0 confines the seed to |y - 1/4|, |y - 3/4| < seed_width, as Price (2008) does.
 
 Particles: rows of a triangular lattice whose spacing follows the density, as sqrt(1 / rho(y)) (``--n``
@@ -30,10 +31,10 @@ import numpy as np
 from ..analytic import kh as kh_solution
 from ..errors import UserError
 from ..grid import Domain
-from ..physics.host import host_physics
+from ..host import host_physics
 from ..simulation import Parameters, Particles
 from .base import Setup
-from .sedov import neighbour_number
+from .common import check_dim, smoothing_length_guess
 
 NAME = "kh"
 DESCRIPTION = ("Kelvin-Helmholtz instability, 2D periodic unit box: McNally et al. (2012) smooth shear layers "
@@ -44,12 +45,9 @@ DEFAULT_N = {2: 64}
 SETTINGS = {"interface": "smooth", "rho_1": 1.0, "rho_2": 2.0, "v_1": 0.5, "v_2": -0.5, "pressure": 2.5,
             "smoothing": 0.025, "amplitude": 0.01, "wavelength": 0.5, "seed_width": 0.0}
 # Wendland C4 with 40 neighbours (Dehnen & Aly 2012: the Wendland kernels take large neighbour numbers
-# without pairing). Measured: with the cubic spline's 15 neighbours the seeded mode does not grow at all at
-# n = 64 and 128, even without viscosity and at equal densities (M stays below 0.01 to t = 2), while C4 grows;
-# on the smooth setup at n = 128 with conduction the fitted rate is 0.95 with C4's default 22.6 neighbours,
-# 1.32 with 40 and 1.36 with 64 (and n = 256 with 22.6 gives 1.32): the particle noise of fewer neighbours
-# diffuses the shear layer. The Morris & Monaghan (1997) switch keeps alpha = 1 out of the shear (at n = 128,
-# 22.6 neighbours: sigma 0.76 with it, no growth with a constant alpha = 1, 1.08 without any viscosity).
+# without pairing): with fewer neighbours the particle noise diffuses the shear layer, and with the cubic
+# spline's 15 the seeded mode does not grow at all. The Morris & Monaghan (1997) switch keeps alpha = 1 out of
+# the shear, which a constant alpha = 1 damps. Measured growth rates: docs/results.md, "Kelvin-Helmholtz".
 DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "kernel": "wendland_c4", "n_neighbours": 40.0,
                       "viscosity_switch": "morris-monaghan"}
 
@@ -71,8 +69,8 @@ def density_rows(density, n: int, reference_density: float, resolution: int = 20
     (y of each row, particles in each row, particle mass of each row, x offset of each row in units of its
     spacing). Where rho = reference_density the spacing along a row is 1/n and the rows are sqrt(3)/(2n)
     apart; elsewhere both scale as sqrt(reference_density / rho(y)). The 2D triangular lattice is the stable
-    arrangement of SPH particles: a square lattice re-arranges itself, and the noise that makes (v_y ~ 0.05
-    at n = 64, measured) swamps the seeded mode of amplitude 0.01."""
+    arrangement of SPH particles: a square lattice re-arranges itself, and the velocity noise of that
+    re-arrangement swamps the seeded mode of amplitude 0.01."""
     row_height = np.sqrt(3.0) / 2.0
     grid = (np.arange(resolution) + 0.5) / resolution
     rows_per_length = n * np.sqrt(density(grid) / reference_density) / row_height
@@ -90,8 +88,7 @@ def density_rows(density, n: int, reference_density: float, resolution: int = 20
 
 def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     s = settings
-    if dim != 2:
-        raise UserError(f"kh runs in 2D, not {dim}D")
+    check_dim(NAME, dim, DIMS)
     if s["interface"] not in ("smooth", "sharp"):
         raise UserError(f"kh: interface must be 'smooth' or 'sharp', not '{s['interface']}'")
     if not (s["rho_1"] > 0 and s["rho_2"] > 0 and s["pressure"] > 0):
@@ -120,8 +117,7 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     vel[:, 1] = seed
     gamma = parameters.gamma
     entropy = host_physics(2).entropy_from_pressure(np.full(len(x), s["pressure"]), rho, gamma)
-    n_ngb = neighbour_number(parameters, 2)
-    h0 = np.sqrt(n_ngb * np.mean(mass) / (np.pi * rho))
+    h0 = smoothing_length_guess(parameters.neighbour_number(2), np.mean(mass), rho, 2)
     particles = Particles(pos=pos, vel=vel, mass=mass, entropy=entropy, h=h0)
     domain = Domain(dim=2, lower=(0.0, 0.0, 0.0), size=(1.0, 1.0, 0.0), periodic=(True, True, False))
     tau = kh_solution.kh_time(s["rho_1"], s["rho_2"], s["v_1"] - s["v_2"], s["wavelength"])

@@ -1,13 +1,14 @@
-"""The seed's Gedankenexperiment about mixing in SPH, evaluated with the code's own density estimate.
+"""Springel's mixing Gedankenexperiment (Springel's 2010/2014 SPH lecture notes), evaluated with the code's own
+density estimate.
 
 Two phases at equal pressure P = 2/3 (gamma = 5/3) fill a periodic unit box: a dense phase of entropy
 A_1 = 1/48 (rho_1 = (P/A_1)^(1/gamma) = 8) in x < 1/2 and a thin phase of A_2 = 2/3 (rho_2 = 1) in x >= 1/2:
-total mass 9/2, thermal energy E_therm = int A rho^(gamma-1)/(gamma-1) dm = P V/(gamma-1) = 1. The seed then
+total mass 9/2, thermal energy E_therm = int A rho^(gamma-1)/(gamma-1) dm = P V/(gamma-1) = 1. The lecture then
 mixes the particles keeping their entropies: every particle estimates the mean density 9/2, so
 E_therm = (M_1 A_1 + M_2 A_2) (9/2)^(2/3) / (2/3) = (5/8)(9/2)^(2/3) = 1.70: mixing at fixed entropies is
 energetically forbidden. Mixing slowly at constant energy instead needs the common entropy
 A_bar = (2/3) u_bar / rho_bar^(2/3) = 2^(8/3)/3^(13/3) = 0.054 and the entropy change
-Delta S = M ln A_bar - (M_1 ln A_1 + M_2 ln A_2) = 2.58 (the seed quotes 2.55) that SPH never generates.
+Delta S = M ln A_bar - (M_1 ln A_1 + M_2 ln A_2) = 2.58 (the lecture quotes 2.55) that SPH never generates.
 
 Here the numbers come from the code, not from the ideal densities. Equal particle masses: cubic lattices
 (or tiled glasses, ``ic=glass``) of spacing 1/n (dense) and (rho_1/rho_2)^(1/d)/n (thin: 2/n in 3D, 8/n in
@@ -15,18 +16,19 @@ Here the numbers come from the code, not from the ideal densities. Equal particl
 the separated state, hence E_therm before mixing. The mixed state puts the same particles (masses,
 entropies) at uniform positions -- a rectangular lattice of nx x ny x nz = N points as close to cubic as N
 allows (``mixed=lattice``, default: all particles see the same neighbourhood, so all estimate the same
-density, as in the seed) or uniformly random points (``mixed=random``: Poisson noise biases the SPH density
-upwards) -- with the species assigned by a random permutation (``seed``). Its densities come from the
-engine's density pass too (a Simulation built on the mixed particles; the scene's build has no access to the
-run's backend, so this pass uses the default backend, $GPUSPH_BACKEND or taichi on the CPU; the two backends
-agree to round-off).
+density, as in the lecture) or uniformly random points (``mixed=random``: Poisson noise biases the SPH density
+upwards) -- with the species assigned by a random permutation (random-number ``seed``). Its densities come
+from the engine's density pass too (a Simulation built on the mixed particles; the scene's build has no
+access to the run's backend, so this pass uses the default backend, $GPUSPH_BACKEND or taichi on the CPU; the
+two backends agree to round-off).
 
 The default end time is 0 (nothing to evolve: ``gpusph run mixing`` prints the numbers); with
 ``--t-end T > 0`` the separated state is evolved and compared again at T with the entropies it then has.
 
-Metrics: ``E_therm_separated`` (seed: 1), ``E_therm_mixed`` (seed: 1.70), ``entropy_change`` (seed: 2.58),
-``A_bar`` (0.054), ``rho_mixed_mean`` (9/2) and ``E_therm_mixed_seed``, ``entropy_change_seed``: the seed's
-formulas evaluated with the exact densities.
+Metrics: ``E_therm_separated`` (lecture: 1), ``E_therm_mixed`` (lecture: 1.70), ``entropy_change`` (lecture:
+2.58), ``A_bar`` (0.054), ``rho_mixed_mean`` (9/2) and ``E_therm_separated_lecture``, ``E_therm_mixed_lecture``,
+``A_bar_lecture``, ``entropy_change_lecture``, ``rho_mixed_lecture``: the lecture's formulas evaluated with the
+exact densities.
 """
 
 from __future__ import annotations
@@ -41,11 +43,11 @@ from ..physics import kernels
 from ..simulation import Parameters, Particles
 from .base import Setup
 from . import glass
+from .common import check_dim, ic_positions, smoothing_length_guess
 from .lattice import cubic_lattice
-from .sedov import neighbour_number
 
 NAME = "mixing"
-DESCRIPTION = ("The seed's mixing Gedankenexperiment: two phases at P = 2/3 with A = 1/48 and 2/3, thermal energy "
+DESCRIPTION = ("Springel's mixing Gedankenexperiment: two phases at P = 2/3 with A = 1/48 and 2/3, thermal energy "
                "before (1) and after mixing at fixed entropies (1.70), entropy needed to mix (2.58) (t_end = 0)")
 RESOLUTION_HELP = ("dense-phase particles per unit length (default 64 in 3D, 4096 in 1D; the thin phase has "
                    "(rho_1/rho_2)^(1/d) times fewer)")
@@ -79,16 +81,18 @@ def near_cubic_shape(count: int, dim: int) -> tuple[int, ...]:
 def phase_positions(dim: int, n: int, ratio: int, ic: str, glass_tile: int) -> tuple[np.ndarray, np.ndarray]:
     dense_box = ((0.0, 0.0, 0.0), (0.5, 1.0, 1.0))
     thin_box = ((0.5, 0.0, 0.0), (1.0, 1.0, 1.0))
-    if dim == 1 or ic == "lattice":
-        return (cubic_lattice(*dense_box, 1.0 / n, dim), cubic_lattice(*thin_box, ratio / n, dim))
-    if ic != "glass":
-        raise UserError(f"mixing: ic must be 'lattice' or 'glass', not '{ic}'")
-    unit = glass.glass(dim, glass_tile)
-    try:
-        return (glass.tile(unit, glass_tile / n, *dense_box, dim), glass.tile(unit, ratio * glass_tile / n, *thin_box, dim))
-    except ValueError:
-        raise UserError(f"mixing: --n {n} must give whole glass tiles of {glass_tile} particles per side in both "
-                        "halves") from None
+
+    def lattices():
+        return cubic_lattice(*dense_box, 1.0 / n, dim), cubic_lattice(*thin_box, ratio / n, dim)
+
+    def glass_tiles():
+        unit = glass.glass(dim, glass_tile)
+        return (glass.tile(unit, glass_tile / n, *dense_box, dim),
+                glass.tile(unit, ratio * glass_tile / n, *thin_box, dim))
+
+    return ic_positions(NAME, ic, dim, lattices, glass_tiles,
+                        f"mixing: --n {n} must give whole glass tiles of {glass_tile} particles per side in both "
+                        "halves")
 
 
 def mixed_positions(dim: int, count: int, kind: str, rng: np.random.Generator) -> np.ndarray:
@@ -108,8 +112,7 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     from ..simulation import Simulation
 
     s = settings
-    if dim not in DIMS:
-        raise UserError(f"mixing runs in 3D or 1D, not {dim}D (equal masses need a whole-number spacing ratio)")
+    check_dim(NAME, dim, DIMS, "equal masses need a whole-number spacing ratio")
     if not (s["pressure"] > 0 and s["a_dense"] > 0 and s["a_thin"] > 0):
         raise UserError("mixing: pressure and entropies must be positive")
     gamma = parameters.gamma
@@ -127,9 +130,9 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     n_total = len(pos)
     mass = np.full(n_total, rho_dense / n ** dim)
     entropy = np.concatenate([np.full(len(dense), s["a_dense"]), np.full(len(thin), s["a_thin"])])
-    n_ngb = neighbour_number(parameters, dim)
+    n_ngb = parameters.neighbour_number(dim)
     rho_guess = np.concatenate([np.full(len(dense), rho_dense), np.full(len(thin), rho_thin)])
-    h0 = (n_ngb * mass / (kernels.UNIT_BALL_VOLUME[dim] * rho_guess)) ** (1.0 / dim)
+    h0 = smoothing_length_guess(n_ngb, mass, rho_guess, dim)
     particles = Particles(pos=pos, vel=np.zeros_like(pos), mass=mass, entropy=entropy, h=h0)
     domain = Domain(dim=dim, lower=(0.0, 0.0, 0.0), size=tuple(1.0 if a < dim else 0.0 for a in range(3)),
                     periodic=tuple(a < dim for a in range(3)))
@@ -146,16 +149,16 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     rho_mixed = np.empty(n_total)
     rho_mixed[data["ids"]] = data["rho"]  # by particle id
 
-    # the seed's formulas with the exact densities (M_k = rho_k V_k)
+    # the lecture's formulas with the exact densities (M_k = rho_k V_k)
     volume_dense = 0.5
     m1, m2 = rho_dense * volume_dense, rho_thin * (1.0 - volume_dense)
     total = m1 + m2
-    e_seed = (m1 * s["a_dense"] + m2 * s["a_thin"]) * total ** (gamma - 1.0) / (gamma - 1.0)
+    e_lecture = (m1 * s["a_dense"] + m2 * s["a_thin"]) * total ** (gamma - 1.0) / (gamma - 1.0)
     e_before_exact = s["pressure"] / (gamma - 1.0)
-    a_bar_seed = (gamma - 1.0) * e_before_exact / (total * total ** (gamma - 1.0))
-    ds_seed = total * math.log(a_bar_seed) - (m1 * math.log(s["a_dense"]) + m2 * math.log(s["a_thin"]))
-    reference = {"E_therm_separated_seed": e_before_exact, "E_therm_mixed_seed": e_seed,
-                 "A_bar_seed": a_bar_seed, "entropy_change_seed": ds_seed, "rho_mixed_seed": total}
+    a_bar_lecture = (gamma - 1.0) * e_before_exact / (total * total ** (gamma - 1.0))
+    ds_lecture = total * math.log(a_bar_lecture) - (m1 * math.log(s["a_dense"]) + m2 * math.log(s["a_thin"]))
+    reference = {"E_therm_separated_lecture": e_before_exact, "E_therm_mixed_lecture": e_lecture,
+                 "A_bar_lecture": a_bar_lecture, "entropy_change_lecture": ds_lecture, "rho_mixed_lecture": total}
 
     def compare(data: dict, time: float) -> dict:
         return mixing_metrics(data, rho_mixed, gamma, reference)

@@ -11,12 +11,13 @@ deficit reaches only a smoothing length inwards; the gas that arrives at the sho
 (= 0.8 at the default t = 0.6, shock at 0.2), so the edge never touches what is measured.
 
 The viscosity is given the slope-limited reconstructed velocity jump by default (``physics.reconstruction``):
-the seed's raw-jump viscosity acts on every approaching pair, so it heats and brakes the converging inflow
-long before the shock arrives, an error ~ h that dominates in 3D (post-shock density 33 instead of 52 at
-n = 24). Artificial conduction is on by default too: with the reconstruction alone the shock heats the
-particles unevenly (most too little, a tail too much: the mean density comes out close, but the particles'
-entropies scatter by 40-60% and do not converge); conduction evens them out. ``--set viscosity_reconstruction=false
---set conduction=false`` runs the seed's scheme.
+the Monaghan (1997) signal-velocity viscosity on the raw jump acts on every approaching pair, so it heats and
+brakes the converging inflow long before the shock arrives, an error ~ h that dominates in 3D. Artificial
+conduction is on by default too: with the reconstruction alone the shock heats the particles unevenly (most
+too little, a tail too much: the mean density comes out close, but the particles' entropies scatter and do
+not converge); conduction evens them out. ``--set viscosity_reconstruction=false --set conduction=false``
+runs the standard scheme of Springel's lecture notes (the raw-jump viscosity, no conduction). The measured
+convergence of the three schemes is in docs/results.md, "Noh".
 
 Initial conditions: lattice (1D, and ``ic=lattice``) or a tiled periodic glass (``ic=glass``, default in 2D
 and 3D) cut to the ball. Metrics, with R_s = t/3:
@@ -29,7 +30,7 @@ and 3D) cut to the ball. Metrics, with R_s = t/3:
 * ``post_shock_entropy_scatter`` (std of ln A, A = P / rho^gamma) and ``post_shock_entropy_median_error``
   (median A / A_exact - 1) in the same shell: whether each particle, not only the mean, reaches the
   post-shock state. A mean density can be right with most particles under-heated and a tail over-heated
-  (the reconstructed viscosity without conduction: ln A scatter 0.5 at n = 96, not falling with n);
+  (the reconstructed viscosity without conduction: a ln A scatter that does not fall with n);
 * ``shock_radius``: the shock in the velocity profile: going outward from the centre, the radius where the
   binned mean radial speed |v_r| first reaches v0/2 (linear interpolation between filled bins of width 0.5/n);
   ``shock_radius_error`` relative to R_s;
@@ -43,13 +44,12 @@ import numpy as np
 from ..analytic import noh as noh_solution
 from ..errors import UserError
 from ..grid import Domain
-from ..physics import kernels
-from ..physics.host import host_physics
+from ..host import host_physics
 from ..simulation import Parameters, Particles
 from .base import Setup
 from . import glass
+from .common import check_dim, ic_positions, radial_profile, smoothing_length_guess
 from .lattice import cubic_lattice
-from .sedov import neighbour_number, radial_profile
 
 NAME = "noh"
 DESCRIPTION = ("Noh implosion: a cold ball of gas (rho = 1) falling at unit speed onto the origin, open boundaries, "
@@ -60,41 +60,28 @@ DIMS = (1, 2, 3)
 DEFAULT_N = {1: 400, 2: 80, 3: 24}
 SETTINGS = {"radius": 1.0, "v0": 1.0, "p_background": 1e-6, "ic": "glass", "glass_tile": 0, "r_in": 0.1,
             "r_out": 0.8}
-# the viscosity sees the reconstructed velocity jump (physics.reconstruction): the standard viscosity heats
-# the converging cold inflow before the shock reaches it, which in 3D keeps the post-shock density at 33 / 64
-# at n = 24 (52 with the reconstruction). Conduction (Price 2008; Noh 1987 himself cured wall heating with
-# an artificial heat flux) spreads the shock's heat among the particles: without it the reconstructed
-# scheme heats them unevenly, ln A scatter 0.34 at n = 24 growing to 0.50 at n = 128, against 0.012 with it
-# (and a mean density of 56.0 instead of 52.1 at n = 24). alpha_u = 4 (the parameter's default is Price's
-# 1): the sweep at n = 24 (README, Noh) improves every measure up to 4 (the centre's wall-heating dip is
-# gone: flat density, u = 0.51 throughout) and begins to preheat the inflow beyond it (u ahead of the shock
-# 0.0016 at 4, 0.018 at 8, 0.035 with the seed's viscosity). --set viscosity_reconstruction=false
-# --set conduction=false gives the seed's scheme.
+# the reconstructed viscosity leaves the cold inflow unheated, conduction (Price 2008; Noh 1987 himself cured
+# wall heating with an artificial heat flux) spreads the shock's heat evenly among the particles, and
+# alpha_u = 4 (the parameter's default is Price's 1) is the largest strength of a sweep that does not yet
+# preheat the inflow (docs/results.md, "Noh").
 DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "viscosity_reconstruction": True, "conduction": True, "alpha_u": 4.0}
 GLASS_TILE = {2: 20, 3: 8}
 
 
 def ball_positions(dim: int, n: int, radius: float, ic: str, glass_tile: int) -> np.ndarray:
     lower, upper = (-radius,) * 3, (radius,) * 3
-    if dim == 1 or ic == "lattice":
-        pos = cubic_lattice(lower, upper, 1.0 / n, dim)
-    elif ic == "glass":
-        tile_n = glass_tile or GLASS_TILE[dim]
-        try:
-            pos = glass.tile(glass.glass(dim, tile_n), tile_n / n, lower, upper, dim)
-        except ValueError:
-            raise UserError(f"noh: 2 radius n / glass_tile = {2 * radius * n / tile_n:g} must be a whole number "
-                            "(or use --set ic=lattice)") from None
-    else:
-        raise UserError(f"noh: ic must be 'glass' or 'lattice', not '{ic}'")
+    tile_n = glass_tile or GLASS_TILE.get(dim, 1)  # 1D: always a lattice
+    pos = ic_positions(NAME, ic, dim, lattice=lambda: cubic_lattice(lower, upper, 1.0 / n, dim),
+                       glass_tiles=lambda: glass.tile(glass.glass(dim, tile_n), tile_n / n, lower, upper, dim),
+                       tile_error=f"noh: 2 radius n / glass_tile = {2 * radius * n / tile_n:g} must be a whole "
+                                  "number (or use --set ic=lattice)")
     r = np.sqrt(np.sum(pos * pos, axis=1))
     return pos[r < radius]
 
 
 def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     s = settings
-    if dim not in DIMS:
-        raise UserError(f"noh runs in 1D, 2D or 3D, not {dim}D")
+    check_dim(NAME, dim, DIMS)
     if not (s["radius"] > 0 and s["v0"] > 0 and s["p_background"] > 0):
         raise UserError("noh: radius, v0 and p_background must be positive")
     if not 0 <= s["r_in"] < s["r_out"]:
@@ -110,8 +97,7 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     gamma = parameters.gamma
     mass = np.full(n_total, (1.0 / n) ** dim)  # rho = 1
     entropy = np.full(n_total, host_physics(dim).entropy_from_pressure(s["p_background"], 1.0, gamma))
-    n_ngb = neighbour_number(parameters, dim)
-    h0 = np.full(n_total, (n_ngb * mass[0] / kernels.UNIT_BALL_VOLUME[dim]) ** (1.0 / dim))
+    h0 = np.full(n_total, smoothing_length_guess(parameters.neighbour_number(dim), mass[0], 1.0, dim))
     particles = Particles(pos=pos, vel=vel, mass=mass, entropy=entropy, h=h0)
     domain = Domain(dim=dim, lower=(0.0, 0.0, 0.0), size=(0.0, 0.0, 0.0), periodic=(False, False, False))
     bin_width = 0.5 / n

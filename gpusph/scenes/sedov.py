@@ -8,7 +8,7 @@ set-ups) as specific energy u_i = E_i / m_i. The code's variable is the entropy 
 (gamma - 1) u / rho^(gamma - 1), so u has to be converted with the particle's SPH density: the scene solves
 the same constraint on the host for the heated particles (brute force, NumPy, the engine's cubic spline) and
 uses that density, so the initial thermal energy of the run is E plus the background to the h tolerance
-(1e-5), not to the few 1e-3 by which a glass's density differs from 1.
+(1e-5) rather than to the glass's density scatter about 1.
 
 Initial conditions: a relaxed periodic glass tile (``ic=glass``, default; ``gpusph.scenes.glass``) repeated
 over the box, or a cubic lattice (``ic=lattice``). The reference is the similarity solution
@@ -36,11 +36,10 @@ from ..analytic import sedov as sedov_solution
 from ..errors import UserError
 from ..grid import Domain
 from ..physics import kernels
-from ..physics.host import host_physics
+from ..host import host_physics
 from ..simulation import Parameters, Particles
 from .base import Setup
-from . import glass
-from .lattice import cubic_lattice
+from .common import check_dim, radial_profile, smoothing_length_guess, uniform_positions
 
 NAME = "sedov"
 DESCRIPTION = ("Sedov-Taylor point explosion (E = 1 into the central particles, kernel-weighted) in a periodic unit "
@@ -49,19 +48,10 @@ RESOLUTION_HELP = "particles per unit length of the box (default 32 in 3D, 128 i
 DIMS = (3, 2)
 DEFAULT_N = {3: 32, 2: 128}
 SETTINGS = {"energy": 1.0, "rho": 1.0, "p_background": 1e-6, "ic": "glass", "glass_tile": 0, "bin_width": 0.0}
-# courant 0.075: the total energy error of the run scales as C^2 (measured 3D n = 32: 2.5e-3 at the engine's
-# default C = 0.15, 1.1e-3 at 0.1, 6.1e-4 at 0.075)
+# courant 0.075, half the engine's default: the run's total energy error scales as C^2 (docs/results.md,
+# "Taylor-Sedov comparison of formulations")
 DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "courant": 0.075}
 GLASS_TILE = {2: 16, 3: 8}  # glass_tile = 0: these (particles per side of the periodic glass tile)
-
-
-def neighbour_number(parameters: Parameters, dim: int) -> float:
-    """The weighted neighbour number N_ngb of the run (M_sph = N_ngb * mean mass), as the Simulation takes it."""
-    if parameters.n_neighbours:
-        return float(parameters.n_neighbours)
-    if hasattr(kernels, "default_neighbours"):
-        return float(kernels.default_neighbours(parameters.kernel, dim))
-    return float(kernels.DEFAULT_NEIGHBOURS[dim])
 
 
 @functools.lru_cache(maxsize=None)
@@ -72,7 +62,12 @@ def _kernel_shape_table(dim: int, kernel: str) -> np.ndarray:
 
 
 def kernel_table(r: np.ndarray, h, dim: int, kernel: str = "cubic") -> np.ndarray:
-    """W(r, h) on arrays: the engine's kernel (the cubic spline exactly, other shapes tabulated)."""
+    """W(r, h) on arrays: the engine's kernel (the cubic spline exactly, other shapes tabulated).
+
+    The cubic spline is written out in NumPy rather than taken from the shared source's ``kernel_value``
+    through ``np.vectorize``: that one is a scalar function (over a hundred times slower on the bisection's
+    arrays) and forms u = r (1/h) and sigma (1/h)^d, which differ from r / h and sigma / h^d in the last bits,
+    so it would change the deposit's initial conditions by round-off."""
     u = r / h
     if kernel == "cubic":
         w = np.where(u < 0.5, 1.0 + 6.0 * u * u * (u - 1.0), np.where(u < 1.0, 2.0 * (1.0 - u) ** 3, 0.0))
@@ -111,35 +106,23 @@ def host_smoothing(points: np.ndarray, pos: np.ndarray, mass: np.ndarray, m_sph:
     return h, excess(h)[1], r
 
 
-def uniform_positions(dim: int, n: int, ic: str, glass_tile: int, lower: float = -0.5) -> np.ndarray:
-    """n^dim particles in the periodic box [lower, lower + 1)^dim: a cubic lattice or a tiled glass."""
-    if ic == "lattice":
-        return cubic_lattice((lower,) * 3, (lower + 1.0,) * 3, 1.0 / n, dim)
-    if ic != "glass":
-        raise UserError(f"ic must be 'glass' or 'lattice', not '{ic}'")
-    tile_n = glass_tile or GLASS_TILE[dim]
-    if n % tile_n:
-        raise UserError(f"--n {n} must be a multiple of glass_tile = {tile_n} (or use --set ic=lattice)")
-    return glass.tile(glass.glass(dim, tile_n), tile_n / n, (lower,) * 3, (lower + 1.0,) * 3, dim)
-
-
 def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     s = settings
-    if dim not in DIMS:
-        raise UserError(f"sedov runs in 2D or 3D, not {dim}D")
+    check_dim(NAME, dim, DIMS)
     if not (s["energy"] > 0 and s["rho"] > 0 and s["p_background"] > 0):
         raise UserError("sedov: energy, rho and p_background must be positive")
     if n < 8:
         raise UserError("sedov: --n must be at least 8")
     gamma, E, rho0 = parameters.gamma, s["energy"], s["rho"]
-    pos = uniform_positions(dim, n, s["ic"], s["glass_tile"])
+    pos = uniform_positions(NAME, dim, n, s["ic"], s["glass_tile"] or GLASS_TILE[dim])
     n_total = len(pos)
     mass = np.full(n_total, rho0 / n_total)
-    m_sph = neighbour_number(parameters, dim) * float(np.mean(mass))
+    n_ngb, mean_mass = parameters.neighbour_number(dim), float(np.mean(mass))
+    m_sph = n_ngb * mean_mass
 
     # the deposit: h_c at the origin, kernel weights of the particles within it, their SPH densities
     radius = np.sqrt(np.sum(pos[:, :dim] ** 2, axis=1))
-    h_guess = (m_sph / (kernels.UNIT_BALL_VOLUME[dim] * rho0)) ** (1.0 / dim)
+    h_guess = smoothing_length_guess(n_ngb, mean_mass, rho0, dim)
     near = np.flatnonzero(radius < 4.0 * h_guess)  # holds every neighbour of the heated particles
     h_c, _, _ = host_smoothing(np.zeros((1, 3)), pos[near], mass[near], m_sph, dim, 1.0, parameters.kernel)
     h_c = float(h_c[0])
@@ -165,18 +148,6 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     info = {"n_particles": n_total, "h_centre": h_c, "n_heated": int(len(hot)), "e_initial": e_initial}
     return Setup(particles=particles, domain=domain, parameters=parameters, t_end=0.05, snap_every=0.01,
                  compare=compare, info=info)
-
-
-def radial_profile(r: np.ndarray, values: np.ndarray, bin_width: float, r_max: float):
-    """Bin centres and mean values of ``values`` in shells of ``bin_width`` up to ``r_max`` (empty: NaN)."""
-    edges = np.arange(0.0, r_max + bin_width, bin_width)
-    index = np.digitize(r, edges) - 1
-    ok = (index >= 0) & (index < len(edges) - 1)
-    counts = np.bincount(index[ok], minlength=len(edges) - 1)
-    sums = np.bincount(index[ok], weights=values[ok], minlength=len(edges) - 1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        mean = np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
-    return 0.5 * (edges[1:] + edges[:-1]), mean
 
 
 def peak_radius(centres: np.ndarray, mean: np.ndarray) -> tuple[float, float]:

@@ -3,8 +3,9 @@
 Dense state (rho, P) = (rho_l, p_l) = (1, 1) for x < 0 and thin state (0.125, 0.1) for x >= 0, v = 0, equal
 particle masses; interfaces at x = 0 and x = +-1. In 3D the periodic cross-section is ``width`` dense-lattice
 spacings wide (a few smoothing lengths), filled with a relaxed glass (``ic=glass``, default; as SWIFT) or
-a cubic lattice (``ic=lattice``: lattice planes pulled apart by the rarefaction bias the density). The exact Riemann solution holds around x = 0 for |x| < 0.5 until
-t = 0.2; the metric is the particle-mean L1 error of density, velocity and pressure over |x| < 0.4.
+a cubic lattice (``ic=lattice``: lattice planes pulled apart by the rarefaction bias the density). The exact
+Riemann solution holds around x = 0 for |x| < 0.5 until t = 0.2; the metric is the particle-mean L1 error of
+density, velocity and pressure over |x| < 0.4.
 
 ``variant=toro3``: the strong-shock test 3 of Toro (2009, table 4.1): (rho, P) = (1, 1000) | (1, 0.01), v = 0,
 gamma = 1.4, t_end = 0.012 (the left rarefaction's head, at the sound speed 37.4, reaches x = -0.45 then; the
@@ -20,10 +21,11 @@ import numpy as np
 from ..analytic import riemann
 from ..errors import UserError
 from ..grid import Domain
-from ..physics.host import host_physics
+from ..host import host_physics
 from ..simulation import Parameters, Particles
 from .base import Setup
 from . import glass
+from .common import check_dim, ic_positions
 from .lattice import cubic_lattice
 
 NAME = "sod"
@@ -57,8 +59,7 @@ def apply_variant(settings: dict) -> tuple[dict, float]:
 
 def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     s, t_end = apply_variant(settings)
-    if dim not in DIMS:
-        raise UserError(f"sod runs in {', '.join(map(str, DIMS))}D, not {dim}D")
+    check_dim(NAME, dim, DIMS)
     if not (s["rho_l"] > 0 and s["rho_r"] > 0 and s["p_l"] > 0 and s["p_r"] > 0):
         raise UserError("sod: densities and pressures must be positive")
     spacing_l = 1.0 / n
@@ -73,21 +74,20 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
         raise UserError("sod: width must hold a whole number of thin-side lattice cells")
     lo_l, hi_l = (-1.0, 0.0, 0.0), (0.0, width, width)
     lo_r, hi_r = (0.0, 0.0, 0.0), (1.0, width, width)
-    if dim == 1 or s["ic"] == "lattice":
-        left = cubic_lattice(lo_l, hi_l, spacing_l, dim)
-        right = cubic_lattice(lo_r, hi_r, spacing_r, dim)
-    elif s["ic"] == "glass":
+
+    def lattices():
+        return cubic_lattice(lo_l, hi_l, spacing_l, dim), cubic_lattice(lo_r, hi_r, spacing_r, dim)
+
+    def glass_tiles():
         # SWIFT's SodShock_3D does the same with its glass files: one periodic glass tile of glass_tile^3
         # particles, at the dense spacing on the left and scaled up (equal masses) on the right
         unit = glass.glass(dim, s["glass_tile"])
-        try:
-            left = glass.tile(unit, s["glass_tile"] * spacing_l, lo_l, hi_l, dim)
-            right = glass.tile(unit, s["glass_tile"] * spacing_r, lo_r, hi_r, dim)
-        except ValueError as exc:
-            raise UserError(f"sod: --n {n}, width {s['width']} and glass_tile {s['glass_tile']} must give whole "
-                            f"glass tiles on both sides ({exc})") from None
-    else:
-        raise UserError(f"sod: ic must be 'glass' or 'lattice', not '{s['ic']}'")
+        return (glass.tile(unit, s["glass_tile"] * spacing_l, lo_l, hi_l, dim),
+                glass.tile(unit, s["glass_tile"] * spacing_r, lo_r, hi_r, dim))
+
+    left, right = ic_positions(NAME, s["ic"], dim, lattices, glass_tiles,
+                               f"sod: --n {n}, width {s['width']} and glass_tile {s['glass_tile']} must give whole "
+                               "glass tiles on both sides ({reason})")
     pos = np.concatenate([left, right])
     n_total = len(pos)
     mass = np.full(n_total, s["rho_l"] * spacing_l ** dim)

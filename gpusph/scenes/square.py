@@ -30,11 +30,11 @@ import numpy as np
 
 from ..errors import UserError
 from ..grid import Domain
-from ..physics.host import host_physics
+from ..host import host_physics
 from ..simulation import Parameters, Particles
 from .base import Setup
+from .common import check_dim, smoothing_length_guess
 from .lattice import cubic_lattice
-from .sedov import neighbour_number
 
 NAME = "square"
 DESCRIPTION = ("Hydrostatic square (Saitoh & Makino 2013): density 4 inside a square of side 0.5, 1 outside, "
@@ -56,8 +56,7 @@ def linf_radius(pos: np.ndarray) -> np.ndarray:
 
 def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     s = settings
-    if dim != 2:
-        raise UserError(f"square runs in 2D, not {dim}D")
+    check_dim(NAME, dim, DIMS)
     if not (s["rho_in"] > 0 and s["rho_out"] > 0 and s["pressure"] > 0):
         raise UserError("square: densities and pressure must be positive")
     if not 0 < s["side"] < 1:
@@ -88,8 +87,7 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     rho = np.concatenate([np.full(n_in, s["rho_in"]), np.full(len(outer), s["rho_out"])])
     gamma = parameters.gamma
     entropy = host_physics(2).entropy_from_pressure(np.full(n_total, s["pressure"]), rho, gamma)
-    n_ngb = neighbour_number(parameters, 2)
-    h0 = np.sqrt(n_ngb * np.mean(mass) / (np.pi * rho))
+    h0 = smoothing_length_guess(parameters.neighbour_number(2), np.mean(mass), rho, 2)
     particles = Particles(pos=pos, vel=np.zeros_like(pos), mass=mass, entropy=entropy, h=h0)
     domain = Domain(dim=2, lower=(0.0, 0.0, 0.0), size=(1.0, 1.0, 0.0), periodic=(True, True, False))
 

@@ -1,0 +1,174 @@
+"""What changes the generated code, and how one configuration's namespace is assembled and compiled.
+
+A :class:`KernelConfig` lists everything compiled in: dimension, periodicity, smoothing kernel, formulation,
+and the optional terms. Floats that only change values (gamma, alpha, ...) are run-time parameters, so
+changing them does not recompile. :func:`assemble` puts together the shared source of one configuration: the
+physics modules, the formulation's module bound by name (as the kernel shape and the cooling function are),
+the loop bodies of ``gpusph.source`` and the reorder kernel generated from the field table, each function
+passed through the compiler's ``compile_function`` after its neighbour walks are expanded. The device
+backends and the NumPy binding (``gpusph.host``) both come through here.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import astuple, dataclass
+from typing import Any, Callable
+
+from .errors import UserError
+from .physics import PHYSICS_MODULES, kernels
+from .physics.cooling import COOLING_FUNCTIONS
+from .physics.formulations import NAMES as FORMULATIONS
+from .physics.formulations import formulation as formulation_module
+from .source import codegen, fields, grid_loops, integrate, passes, reduce
+
+SOURCE_MODULES = (grid_loops, passes, integrate, reduce)
+
+
+@dataclass(frozen=True)
+class KernelConfig:
+    """Everything that changes the generated code."""
+
+    dim: int
+    periodic: tuple[bool, bool, bool]
+    kernel: str = "cubic"
+    viscosity: bool = True
+    balsara: bool = False
+    formulation: str = "entropy"
+    conduction: bool = False
+    cooling: str = "none"
+    alpha_switch: bool = False
+    reconstruction: bool = False
+    thermal_timestep: bool = False
+    energy_floor: bool = False
+
+    @property
+    def uses_reconstruction(self) -> bool:
+        """The viscosity's reconstruction only acts where there is a viscosity to give the jump to."""
+        return bool(self.reconstruction and self.viscosity)
+
+    @property
+    def scheme(self):
+        """The formulation's module (``gpusph.physics.formulations``)."""
+        if self.formulation not in FORMULATIONS:
+            raise UserError(f"unknown formulation '{self.formulation}' (choose from {', '.join(FORMULATIONS)})")
+        return formulation_module(self.formulation)
+
+    def key(self) -> str:
+        return hashlib.sha1(repr(astuple(self)).encode()).hexdigest()[:12]
+
+
+def configuration_constants(config: KernelConfig) -> dict[str, Any]:
+    """Compile-time names of a configuration (floats in float64; the source casts with real())."""
+    if config.kernel not in kernels.KERNELS:
+        raise UserError(f"unknown kernel '{config.kernel}' (choose from {', '.join(kernels.KERNELS)})")
+    _, _, norm = kernels.kernel_shape(config.kernel)
+    return {
+        **fields.CONSTANTS,
+        "DIM": config.dim,
+        "DIM_REAL": float(config.dim),
+        "PERIODIC_X": int(config.periodic[0]),
+        "PERIODIC_Y": int(config.periodic[1]),
+        "PERIODIC_Z": int(config.periodic[2]),
+        "USE_VISCOSITY": bool(config.viscosity),
+        "USE_BALSARA": bool(config.balsara and config.viscosity),
+        "USE_CONDUCTION": bool(config.conduction),
+        "USE_COOLING": config.cooling != "none",
+        "USE_ALPHA_SWITCH": bool(config.alpha_switch and config.viscosity),
+        "USE_RECONSTRUCTION": config.uses_reconstruction,
+        "USE_THERMAL_TIMESTEP": bool(config.thermal_timestep),
+        "USE_ENERGY_FLOOR": bool(config.energy_floor),
+        "KERNEL_NORM": float(norm[config.dim]),
+        "UNIT_BALL_VOLUME_D": float(kernels.UNIT_BALL_VOLUME[config.dim]),
+    }
+
+
+def reorder_item() -> Callable:
+    """The reorder loop body, generated from the carried fields (``grid_loops.reorder_source``)."""
+    carried = fields.carried()
+    item = codegen.exec_generated(grid_loops.reorder_source(carried), {}, "reorder")
+    item = codegen.launch(item)
+    item.gpusph_arrays = ("order", *carried, *[f"{name}_out" for name in carried])
+    return item
+
+
+def argument_kinds() -> dict[str, str]:
+    """The kind of every array a kernel may take: the fields, and the reorder's outputs."""
+    kinds = fields.kinds()
+    kinds.update({f"{name}_out": kinds[name] for name in fields.carried()})
+    return kinds
+
+
+def assemble(config: KernelConfig, primitives: dict, compile_function: Callable[[Callable, dict], Callable],
+             module_name: str, walk: str = codegen.GRID_WALK,
+             constant: Callable[[float], Any] = float) -> tuple[dict, list[Callable]]:
+    """The namespace of one configuration, every shared function in it compiled by ``compile_function``, and
+    the kernels' loop bodies (walks expanded) in definition order.
+
+    ``constant`` converts float constants (Warp: to float64, so that they keep full precision)."""
+    scheme = config.scheme
+    modules = (*PHYSICS_MODULES, scheme, *SOURCE_MODULES)
+    namespace = codegen.build_namespace(modules, {}, module_name)
+    for name, value in list(namespace.items()):
+        if type(value) is float:  # module-level float constants, at full precision
+            namespace[name] = constant(value)
+    namespace.update(primitives)
+    for name, value in configuration_constants(config).items():
+        namespace[name] = constant(value) if isinstance(value, float) else value
+    missing = [name for name in codegen.VOCABULARY if name not in namespace]
+    if missing:
+        raise TypeError(f"the compiler binds no {', '.join(missing)}")
+    compiled: dict[int, Callable] = {}
+    items: list[Callable] = []
+
+    def add(f: Callable) -> Callable:
+        if id(f) not in compiled:
+            source = codegen.expand_walks(f, walk)
+            compiled[id(f)] = namespace[f.__name__] = compile_function(source, namespace)
+            if getattr(f, "gpusph_launch", False):
+                items.append(source)
+        return compiled[id(f)]
+
+    for f in codegen.shared_functions(modules):
+        add(f)
+    # the formulation's names, whichever shared function each is bound to (``energy_wbar`` takes some of its
+    # pieces from ``common`` and ``energy_hbar``)
+    for name, value in vars(scheme).items():
+        if callable(value) and hasattr(value, "gpusph_kind"):
+            namespace[name] = add(value)
+    namespace["cooling_function"] = namespace[COOLING_FUNCTIONS.get(config.cooling, "cool_to_floor")]
+    w_name, dw_name, _ = kernels.kernel_shape(config.kernel)
+    namespace["kernel_w"] = namespace[w_name]
+    namespace["kernel_dw"] = namespace[dw_name]
+    add(reorder_item())
+    return namespace, items
+
+
+class Launches:
+    """The compiled kernels of one configuration, launched by name: ``launches("force_pass", n)`` binds every
+    array argument by its name from ``arrays`` (or from the keyword arguments given)."""
+
+    def __init__(self, kernels: dict[str, tuple[Callable, tuple[str, ...]]], arrays: dict):
+        self.kernels = kernels
+        self.arrays = arrays
+
+    def __call__(self, name: str, n: int, **given) -> None:
+        kernel, arguments = self.kernels[name]
+        arrays = self.arrays
+        kernel(n, *[given[a] if a in given else arrays[a] for a in arguments])
+
+
+def compile_launches(backend, config: KernelConfig) -> dict[str, tuple[Callable, tuple[str, ...]]]:
+    """The kernels of ``config`` on ``backend`` (compiled once per process and configuration): name ->
+    (launch(n, *arrays), the array arguments in order)."""
+    key = config.key()
+    cache = backend.compiled
+    if key not in cache:
+        module_name = f"gpusph_{backend.precision}_{key}"
+        backend.configure_module(module_name)
+        namespace, items = assemble(config, backend.primitives(), backend.device_function, module_name,
+                                    constant=backend.constant)
+        kinds = argument_kinds()
+        cache[key] = {item.__name__: (backend.make_kernel(item, kinds, namespace), codegen.argument_names(item)[1:])
+                      for item in items}
+    return cache[key]

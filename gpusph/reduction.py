@@ -1,0 +1,51 @@
+"""The reduction tree: every global sum and extremum of a step, in a fixed order (deterministic).
+
+The first level (``source.reduce.reduce``) sums every T-th particle into one of T rows; combine passes merge
+``COMBINE`` rows into one on the device, level by level, until a few hundred rows are left, which the host
+merges. Each level is padded with neutral rows so a combine thread never needs to know where the data end.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .source import fields
+from .source.reduce import COMBINE
+
+R = fields.REDUCED_INDEX
+
+
+class ReductionTree:
+    def __init__(self, backend, launches, arrays: dict, n: int, block: int):
+        self.backend, self.launches = backend, launches
+        self.blocks = (n + block - 1) // block  # rows of the first level
+        neutral = np.array(fields.neutral_row())
+        self.levels = []
+        rows = self.blocks
+        while True:
+            padded = -(-rows // COMBINE) * COMBINE
+            self.levels.append((rows, backend.from_numpy(fields.REAL, np.tile(neutral, padded))))
+            if rows <= 4 * COMBINE:
+                break
+            rows = -(-rows // COMBINE)
+        arrays["partials"] = self.levels[0][1]
+
+    def rows(self) -> np.ndarray:
+        """Rows of partial results over all particles (a few hundred at most), as float64 on the host."""
+        self.launches("reduce", self.blocks)
+        for (_, source), (rows, target) in zip(self.levels[:-1], self.levels[1:]):
+            self.launches("combine", rows, source=source, target=target)
+        rows, last = self.levels[-1]
+        flat = self.backend.to_numpy(last).astype(np.float64)
+        return flat[: rows * fields.REDUCED_INDEX["N_REDUCED"]].reshape(rows, -1)
+
+    @staticmethod
+    def merge(rows: np.ndarray) -> dict:
+        """The last merge, on the host: each slot by its operation (fields.REDUCED)."""
+        merged = {fields.SUM: rows.sum(axis=0), fields.MAX: rows.max(axis=0), fields.MIN: rows.min(axis=0)}
+        out = {}
+        for name, entries, op in fields.REDUCED:
+            k = R[f"R_{name.upper()}"]
+            value = merged[op][k:k + entries]
+            out[name] = value if entries > 1 else float(value[0])
+        return out

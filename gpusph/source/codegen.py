@@ -1,0 +1,227 @@
+"""One physics source, compiled by Warp, by Taichi, and run by NumPy.
+
+The formulas (``gpusph.physics``) and the loop bodies (``gpusph.source``) are plain Python functions written
+once with a small vocabulary of names that each compiler binds to its own primitives (:data:`VOCABULARY`):
+
+    real(x)          the floating-point type of the run (float32 or float64): every literal is ``real(0.5)``
+    to_int(x)        cast to a 32-bit integer (truncation)
+    vec3(x, y, z)    a 3-vector of ``real``;  vec2i(a, b) a pair of ints
+    sqrt, pow, exp, floor, fabs, fmin, fmax, dot, cross
+    static(c)        compile-time branch elimination (``wp.static`` / ``ti.static``)
+    atomic_inc(a, k) returns a[k] and adds 1 to it (only the grid's counting sort uses it)
+
+plus the configuration's compile-time constants (``DIM``, ``PERIODIC_X``, ``USE_BALSARA``, ...) and the
+run-time parameter indices of :mod:`gpusph.source.fields`. Rebinding is ``types.FunctionType(f.__code__,
+namespace)``: the code stays the same, the names it reads come from a namespace built for one configuration;
+every function of a build shares that namespace, so one shared function calls another's compiled version.
+
+Two kinds of shared function:
+
+- ``@shared``: a formula. Its arguments are scalars and vectors, and the run-time parameter rows ``params``
+  and ``iparams`` where it reads them.
+- ``@loop``: a loop body or a helper of one. Every argument named like a field of
+  :data:`gpusph.source.fields.FIELDS` is that particle array; ``@launch`` makes a loop body a kernel,
+  ``launch(i, ...)`` run for every i, whose signature is the ``def`` itself.
+
+The neighbour walk is written once, as a marker::
+
+    for j in neighbours(x_i, radius):
+        ...
+
+which :func:`expand_walks` turns into the hash-grid walk (``row_count`` / ``row_span`` of
+``gpusph.source.grid_loops``: the x-rows of cells the sphere cuts, each row one contiguous run of particles)
+for the device compilers, and into a brute-force loop over all particles for the NumPy binding. The function
+holding a walk must take ``cell_start``, ``cell_end``, ``params`` and ``iparams``. Loop variables that are
+reassigned inside loops are declared with a type, ``k = int(0)`` / ``x = real(0.0)``, as Warp requires.
+"""
+
+from __future__ import annotations
+
+import ast
+import inspect
+import itertools
+import linecache
+import textwrap
+import types
+from typing import Callable, Iterable, Sequence
+
+from .fields import FIELDS
+
+# the names every compiler binds (checked when a backend compiles)
+VOCABULARY = ("real", "to_int", "vec3", "vec2i", "sqrt", "pow", "exp", "floor", "fabs", "fmin", "fmax", "dot",
+              "cross", "static", "atomic_inc")
+
+FORMULA = "formula"
+LOOP = "loop"
+WALK_ARGUMENTS = ("cell_start", "cell_end", "params", "iparams")
+PARAMETER_ROWS = ("params", "iparams")
+
+
+def argument_names(f: Callable) -> tuple[str, ...]:
+    code = f.__code__
+    return code.co_varnames[: code.co_argcount]
+
+
+def shared(f: Callable) -> Callable:
+    """Mark a formula as shared source (its only array arguments are the parameter rows)."""
+    f.gpusph_kind = FORMULA
+    return f
+
+
+def loop(f: Callable) -> Callable:
+    """Mark a loop body (or a helper of one) as shared source: arguments named like fields are arrays."""
+    f.gpusph_kind = LOOP
+    return f
+
+
+def launch(f: Callable) -> Callable:
+    """Mark a loop body as a kernel of the same name: ``for i in range(n): f(i, *arrays)``."""
+    f = loop(f)
+    f.gpusph_launch = True
+    return f
+
+
+def array_arguments(f: Callable) -> tuple[str, ...]:
+    """The arguments of a shared function that are arrays (Taichi passes them as ``ti.template()``)."""
+    names = argument_names(f)
+    if hasattr(f, "gpusph_arrays"):  # a generated function names its own
+        return tuple(f.gpusph_arrays)
+    if getattr(f, "gpusph_kind", FORMULA) == LOOP:
+        return tuple(a for a in names if a in FIELDS)
+    return tuple(a for a in names if a in PARAMETER_ROWS)
+
+
+def rebind(f: Callable, namespace: dict, annotations: dict | None = None) -> Callable:
+    """A copy of ``f`` that reads its global names from ``namespace``."""
+    g = types.FunctionType(f.__code__, namespace, f.__name__, f.__defaults__, f.__closure__)
+    g.__qualname__ = f.__qualname__
+    g.__module__ = namespace.get("__name__", f.__module__)
+    g.__doc__ = f.__doc__
+    g.__annotations__ = dict(annotations or {})
+    _copy_marks(f, g)
+    return g
+
+
+def _copy_marks(f: Callable, g: Callable) -> None:
+    for attribute in ("gpusph_kind", "gpusph_launch", "gpusph_arrays"):
+        if hasattr(f, attribute):
+            setattr(g, attribute, getattr(f, attribute))
+
+
+_generated = itertools.count()
+
+
+def exec_generated(source: str, namespace: dict, name: str) -> Callable:
+    """Define function ``name`` from generated ``source`` in ``namespace``.
+
+    Both Warp and Taichi read a function's source with ``inspect``; registering the text in ``linecache``
+    under a unique pseudo file name makes generated functions look like ordinary ones to them.
+    """
+    filename = f"<gpusph-generated-{name}-{next(_generated)}>"
+    linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
+    exec(compile(source, filename, "exec", dont_inherit=True), namespace)
+    return namespace[name]
+
+
+# ------------------------------------------------------------------------------------------ the neighbour walk
+GRID_WALK = "grid"
+BRUTE_FORCE_WALK = "brute-force"
+
+
+def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list, walk: str, tag: int) -> ast.For:
+    """The loops that visit every candidate j of the sphere (centre, radius)."""
+    if walk == BRUTE_FORCE_WALK:  # every particle is a candidate: iparams[I_N] of them
+        template = f"for {ast.unparse(target)} in range(iparams[I_N]):\n    pass\n"
+        nest = ast.parse(template).body[0]
+        nest.body = body
+        return nest
+    row, part, span = f"walk_row_{tag}", f"walk_part_{tag}", f"walk_span_{tag}"
+    c, r = ast.unparse(centre), ast.unparse(radius)
+    template = (
+        f"for {row} in range(row_count({c}, {r}, params, iparams)):\n"
+        f"    for {part} in range(2):\n"
+        f"        {span} = row_span({c}, {r}, {row}, {part}, cell_start, cell_end, params, iparams)\n"
+        f"        for {ast.unparse(target)} in range({span}[0], {span}[1]):\n"
+        f"            pass\n"
+    )
+    nest = ast.parse(template).body[0]
+    nest.body[0].body[1].body = body
+    return nest
+
+
+class _ExpandWalks(ast.NodeTransformer):
+    def __init__(self, walk: str):
+        self.walk = walk
+        self.count = 0
+
+    def visit_For(self, node: ast.For):
+        self.generic_visit(node)
+        call = node.iter
+        if not (isinstance(call, ast.Call) and isinstance(call.func, ast.Name) and call.func.id == "neighbours"):
+            return node
+        if len(call.args) != 2 or call.keywords or node.orelse:
+            raise SyntaxError("the neighbour walk is 'for j in neighbours(centre, radius):' with no else")
+        self.count += 1
+        return _walk_nest(node.target, call.args[0], call.args[1], node.body, self.walk, self.count)
+
+
+def expand_walks(f: Callable, walk: str = GRID_WALK) -> Callable:
+    """``f`` with every ``for j in neighbours(centre, radius):`` expanded (``f`` itself if it has none)."""
+    try:
+        source = textwrap.dedent(inspect.getsource(f))
+    except (OSError, TypeError):
+        return f
+    if "neighbours(" not in source:
+        return f
+    tree = ast.parse(source)
+    definition = tree.body[0]
+    definition.decorator_list = []
+    expander = _ExpandWalks(walk)
+    expander.visit(definition)
+    if expander.count == 0:
+        return f
+    missing = [a for a in WALK_ARGUMENTS if a not in argument_names(f)]
+    if missing:
+        raise TypeError(f"{f.__name__} walks the neighbours but does not take {', '.join(missing)}")
+    ast.fix_missing_locations(tree)
+    expanded = exec_generated(ast.unparse(tree) + "\n", {}, f.__name__)
+    _copy_marks(f, expanded)
+    return expanded
+
+
+# ------------------------------------------------------------------------------------------------ kernels
+def kernel_source(item: Callable, kinds: dict[str, str], annotation: Callable[[str], str], head: str,
+                  call_indent: str, name: str | None = None) -> str:
+    """Source of the kernel that runs ``item(i, *arrays)`` for every i: its arrays are the item's own
+    arguments after the index, their kinds from ``kinds`` (the field table); ``head`` opens the parallel loop
+    over ``i`` (it may use ``n``)."""
+    arrays = argument_names(item)[1:]
+    params = ", ".join(f"{arg}: {annotation(kinds[arg])}" for arg in arrays)
+    return (
+        f"def {name or item.__name__ + '_kernel'}(n: {annotation('n')}, {params}):\n"
+        f"{head}"
+        f"{call_indent}{item.__name__}(i, {', '.join(arrays)})\n"
+    )
+
+
+def build_namespace(modules: Sequence[types.ModuleType], binds: dict, module_name: str) -> dict:
+    """A fresh namespace: the shared modules' globals (constants), then the compiler's names on top."""
+    namespace: dict = {"__name__": module_name, "__builtins__": __builtins__}
+    for module in modules:
+        namespace.update({k: v for k, v in vars(module).items() if not k.startswith("__")})
+    namespace.update(binds)
+    return namespace
+
+
+def shared_functions(modules: Iterable[types.ModuleType]) -> list[Callable]:
+    """All shared functions defined in ``modules``, in definition order (callees before callers)."""
+    found = []
+    for module in modules:
+        for value in vars(module).values():
+            if callable(value) and hasattr(value, "gpusph_kind") and value.__module__ == module.__name__:
+                found.append(value)
+    return found
+
+
+def launches(modules: Iterable[types.ModuleType]) -> list[Callable]:
+    return [f for f in shared_functions(modules) if getattr(f, "gpusph_launch", False)]

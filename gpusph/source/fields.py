@@ -1,0 +1,198 @@
+"""The tables everything else is derived from: particle fields, run-time parameters, reduction slots.
+
+``FIELDS`` names every device array: its kind (real, vec3 or int32), its role (carried with the particle when
+particles are reordered by cell, written by a pass, the grid's, the reductions'), how many rows it has, the
+configuration property it is compiled under, and the snapshot dataset it is written to. Allocation, the
+generated reorder kernel, kernel signatures (a loop body's argument named like a field is that array), launches
+by name, ``Simulation.particles()`` and the snapshot writer all read it (compare SWIFT's ``hydro_part.h`` with
+``hydro_io.h``).
+
+``REAL_PARAMETERS`` / ``INT_PARAMETERS`` are the run-time scalars that travel in the two small arrays
+``params`` and ``iparams``: the index constants ``P_GAMMA``, ``I_N``, ... follow from the order.
+``REDUCED`` lists the slots of the deterministic reduction tree with the operation that merges them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+# ---- kinds of device arrays ----
+REAL = "real"
+VEC = "vec"
+INT = "int"
+
+# ---- roles ----
+CARRIED = "carried"  # belongs to a particle: moves with it when particles are reordered by cell
+DENSITY = "density"  # written by the density pass
+FORCE = "force"  # written by the force pass
+GRID = "grid"  # the hash grid's
+RUN = "run"  # the run-time parameter rows
+REDUCTION = "reduction"  # the reduction tree's levels, diagnostics
+
+# ---- sizes ----
+PER_PARTICLE = "particles"
+PER_CELL = "cells"
+PER_SCAN_BLOCK = "scan blocks"
+OWN = "own"  # sized by its owner (parameter rows, reduction levels)
+
+
+@dataclass(frozen=True)
+class Field:
+    kind: str
+    role: str
+    doc: str
+    snapshot: str | None = None  # the GADGET HDF5 dataset it is written to
+    size: str = PER_PARTICLE
+    when: str | None = None  # a KernelConfig property: a single row unless it is true
+    output: bool = False  # returned by Simulation.particles()
+
+
+FIELDS: dict[str, Field] = {
+    "pos": Field(VEC, CARRIED, "position", "Coordinates", output=True),
+    "vel": Field(VEC, CARRIED, "velocity", "Velocities", output=True),
+    "vel_pred": Field(VEC, CARRIED, "velocity predicted at the end of the step (GADGET-2), read by the passes"),
+    "mass": Field(REAL, CARRIED, "mass", "Masses", output=True),
+    "thermal": Field(REAL, CARRIED, "the thermal variable: entropic function A or internal energy u, as the "
+                     "formulation's THERMAL says", output=True),
+    "thermal_pred": Field(REAL, CARRIED, "the thermal variable predicted at the end of the step"),
+    "h": Field(REAL, CARRIED, "smoothing length = kernel support radius", "SmoothingLength", output=True),
+    "ids": Field(INT, CARRIED, "particle identifier", "ParticleIDs", output=True),
+    "alpha_visc": Field(REAL, CARRIED, "per-particle viscosity coefficient (Morris & Monaghan 1997)", output=True),
+    "rho": Field(REAL, DENSITY, "density (pressure-entropy: y_i / A_i^(1/gamma))", "Density", output=True),
+    "grad_h": Field(REAL, DENSITY, "grad-h factor f_i (pressure-entropy: the correction q_i)", output=True),
+    "pressure": Field(REAL, DENSITY, "pressure", "Pressure", output=True),
+    "c_sound": Field(REAL, DENSITY, "sound speed", output=True),
+    "force_factor": Field(REAL, DENSITY, "what particle i brings to every pair's pressure term"),
+    "balsara": Field(REAL, DENSITY, "Balsara (1995) factor, 1 where the switch is off", output=True),
+    "grad_vx": Field(VEC, DENSITY, "row x of the velocity gradient", when="uses_reconstruction"),
+    "grad_vy": Field(VEC, DENSITY, "row y of the velocity gradient", when="uses_reconstruction"),
+    "grad_vz": Field(VEC, DENSITY, "row z of the velocity gradient", when="uses_reconstruction"),
+    "status": Field(INT, DENSITY, "h iteration: state + STATUS_ITERATION * neighbour loops"),
+    "accel": Field(VEC, FORCE, "acceleration", output=True),
+    "thermal_rate": Field(REAL, FORCE, "d(thermal)/dt", output=True),
+    "dt_local": Field(REAL, FORCE, "the particle's Courant time step"),
+    "dt_thermal": Field(REAL, FORCE, "the thermal variable's time step C_u |thermal / rate| where it falls",
+                        when="thermal_timestep"),
+    "div_v": Field(REAL, FORCE, "velocity divergence"),
+    "cell_of": Field(INT, GRID, "the particle's cell"),
+    "order": Field(INT, GRID, "old index of the k-th particle of the new order"),
+    "cell_count": Field(INT, GRID, "particles per cell", size=PER_CELL),
+    "cell_start": Field(INT, GRID, "first particle of a cell", size=PER_CELL),
+    "cell_end": Field(INT, GRID, "one past the last particle of a cell", size=PER_CELL),
+    "cell_fill": Field(INT, GRID, "particles placed in a cell so far", size=PER_CELL),
+    "block_sum": Field(INT, GRID, "totals of the scan blocks", size=PER_SCAN_BLOCK),
+    "params": Field(REAL, RUN, "run-time reals, indexed by P_*", size=OWN),
+    "iparams": Field(INT, RUN, "run-time ints, indexed by I_*", size=OWN),
+    "partials": Field(REAL, REDUCTION, "first level of the reduction tree", size=OWN),
+    "source": Field(REAL, REDUCTION, "a level of the reduction tree being merged", size=OWN),
+    "target": Field(REAL, REDUCTION, "the level it is merged into", size=OWN),
+    "counts": Field(INT, REDUCTION, "neighbour-search diagnostics, three per particle", size=OWN),
+}
+
+# datasets a snapshot holds beyond the fields: both forms of the thermal variable
+DERIVED_OUTPUTS = {"entropy": "Entropy", "internal_energy": "InternalEnergy"}
+
+
+def carried() -> list[str]:
+    return [name for name, f in FIELDS.items() if f.role == CARRIED]
+
+
+def kinds() -> dict[str, str]:
+    return {name: f.kind for name, f in FIELDS.items()}
+
+
+def snapshot_names() -> dict[str, str]:
+    """Engine (or derived) name -> GADGET dataset name."""
+    names = {name: f.snapshot for name, f in FIELDS.items() if f.snapshot}
+    return {**names, **DERIVED_OUTPUTS}
+
+
+# ---- run-time parameters: (name, entries, what it is). Names that are Parameters fields are copied from them.
+REAL_PARAMETERS = (
+    ("gamma", 1, "adiabatic index"),
+    ("alpha", 1, "artificial viscosity"),
+    ("m_sph", 1, "M_sph = N_ngb * mean mass, of the Springel & Hernquist 2002 constraint"),
+    ("h_tolerance", 1, "relative tolerance on the constraint"),
+    ("courant", 1, "dt_i = 2 C h_i / v_sig,i"),
+    ("dt", 1, "the step"),
+    ("half_dt", 1, "half the step"),
+    ("h_reach", 1, "the largest h the box allows (half the shortest periodic length)"),
+    ("lo_x", 3, "grid origin (x, y, z)"),
+    ("inv_cell_x", 3, "inverse cell edge (x, y, z)"),
+    ("box_x", 3, "periodic length (x, y, z)"),
+    ("h_max", 1, "the largest h after the density pass: the force pass searches max(h_i, h_max)"),
+    ("h_accept", 1, "relative Newton step below which the h iteration stops without a verification loop"),
+    ("alpha_u", 1, "artificial conduction (Price 2008)"),
+    ("cooling_u_floor", 1, "cooling: the internal energy floor"),
+    ("cooling_time", 1, "cooling: the cooling time"),
+    ("alpha_min", 1, "time-dependent viscosity (Morris & Monaghan 1997)"),
+    ("alpha_max", 1, ""),
+    ("alpha_decay", 1, ""),
+    ("eta_crit", 1, "viscosity reconstruction: the mean particle spacing over the support radius"),
+    ("reconstruction_residual", 1, "the fraction of the velocity jump the reconstruction always leaves"),
+    ("thermal_courant", 1, "C_u of the thermal time step dt_i <= C_u thermal_i / |d thermal_i / dt|"),
+    ("energy_floor", 1, "the internal energy no particle is let below, where that is on"),
+)
+INT_PARAMETERS = (
+    ("n", 1, "number of particles"),
+    ("ncell_x", 3, "cells per axis (x, y, z)"),
+    ("ncells", 1, "cells in all"),
+    ("max_h_iterations", 1, ""),
+    ("reduce_rows", 1, "rows of the first reduction level (each sums every reduce_rows-th particle)"),
+    ("nscan_blocks", 1, "blocks of the exclusive scan"),
+)
+
+
+def _indices(table, prefix: str) -> dict[str, int]:
+    out, k = {}, 0
+    for name, entries, _ in table:
+        out[f"{prefix}{name.upper()}"] = k
+        k += entries
+    out[f"N_{'PARAMS' if prefix == 'P_' else 'IPARAMS'}"] = k
+    return out
+
+
+PARAMETER_INDEX = {**_indices(REAL_PARAMETERS, "P_"), **_indices(INT_PARAMETERS, "I_")}
+
+# ---- reduction slots: (name, entries, merge). Sums first, then maxima, then minima (combine relies on it).
+SUM, MAX, MIN = "sum", "max", "min"
+REDUCED = (
+    ("e_kin", 1, SUM), ("e_int", 1, SUM), ("p", 3, SUM), ("mass", 1, SUM), ("grid_too_small", 1, SUM),
+    ("not_converged", 1, SUM), ("h_loops", 1, SUM), ("bad_pressure", 1, SUM), ("on_floor", 1, SUM),
+    ("h_max", 1, MAX), ("x_max", 3, MAX),
+    ("dt_min", 1, MIN), ("x_min", 3, MIN), ("dt_thermal_min", 1, MIN),
+)
+FAR = 1.0e30  # neutral element of a minimum
+
+
+def _reduced_indices() -> dict[str, int]:
+    out, k = {}, 0
+    for name, entries, _ in REDUCED:
+        out[f"R_{name.upper()}"] = k
+        k += entries
+    out["N_REDUCED"] = k
+    out["N_SUMMED"] = sum(e for _, e, op in REDUCED if op == SUM)
+    out["N_MAXED"] = sum(e for _, e, op in REDUCED if op == MAX)
+    return out
+
+
+REDUCED_INDEX = _reduced_indices()
+
+
+def neutral_row() -> list[float]:
+    """The reduction row that changes no merge: zeros, -FAR for maxima, +FAR for minima."""
+    neutral = {SUM: 0.0, MAX: -FAR, MIN: FAR}
+    return [neutral[op] for _, entries, op in REDUCED for _ in range(entries)]
+
+
+# ---- the status of a particle's h iteration: state + STATUS_ITERATION * (neighbour loops it took) ----
+STATUS = {
+    "STATUS_OK": 0,
+    "STATUS_GRID_TOO_SMALL": 1,  # the constraint needs h beyond half the periodic box
+    "STATUS_NOT_CONVERGED": 2,
+    "STATUS_BAD_PRESSURE": 3,  # P < 0 or not a number: the thermal variable went negative
+    "STATUS_ITERATION": 4,
+}
+
+# the names shared source reads from here
+CONSTANTS = {**PARAMETER_INDEX, **REDUCED_INDEX, **STATUS, "FAR": FAR}

@@ -1,0 +1,273 @@
+"""The hash grid, written once as shared source: geometry, cells, the counting sort, the walk's two helpers.
+
+Particles are sorted by cell, cells by (z, y, x). ``row_count`` and ``row_span`` are the neighbour walk's
+logic: a walk (``for j in neighbours(x_i, radius):``, expanded by ``gpusph.source.codegen``) visits the x-rows of
+cells its sphere cuts, each row one contiguous run of particles shortened to the sphere's chord. Atomics are
+used only to count particles per cell; each cell's particles are then sorted by their previous index, so the
+particle order, and hence every sum, is reproducible.
+"""
+
+from .codegen import launch, loop, shared
+
+SCAN_BLOCK = 1024  # cells per block of the exclusive scan
+
+
+# ------------------------------------------------------------------------------------------------ geometry
+@shared
+def minimum_image(d, box):
+    """Nearest periodic image of a coordinate difference, for |d| < box (positions are wrapped)."""
+    result = d
+    if d > real(0.5) * box:
+        result = d - box
+    elif d < real(-0.5) * box:
+        result = d + box
+    return result
+
+
+@shared
+def separation(x_i, x_j, params):
+    """r_ij = x_i - x_j, with the nearest image on periodic axes. Exactly antisymmetric in i, j."""
+    dx = x_i[0] - x_j[0]
+    dy = x_i[1] - x_j[1]
+    dz = x_i[2] - x_j[2]
+    if static(PERIODIC_X):
+        dx = minimum_image(dx, params[P_BOX_X])
+    if static(PERIODIC_Y):
+        dy = minimum_image(dy, params[P_BOX_X + 1])
+    if static(PERIODIC_Z):
+        dz = minimum_image(dz, params[P_BOX_X + 2])
+    return vec3(dx, dy, dz)
+
+
+@shared
+def wrap_coordinate(x, lo, box):
+    return x - box * floor((x - lo) / box)
+
+
+@shared
+def wrap_position(x, params):
+    """Map a position into the periodic box [lo, lo + L) on periodic axes."""
+    px = x[0]
+    py = x[1]
+    pz = x[2]
+    if static(PERIODIC_X):
+        px = wrap_coordinate(px, params[P_LO_X], params[P_BOX_X])
+    if static(PERIODIC_Y):
+        py = wrap_coordinate(py, params[P_LO_X + 1], params[P_BOX_X + 1])
+    if static(PERIODIC_Z):
+        pz = wrap_coordinate(pz, params[P_LO_X + 2], params[P_BOX_X + 2])
+    return vec3(px, py, pz)
+
+
+# ------------------------------------------------------------------------------------------------ hash grid
+@shared
+def cell_coordinate(x, axis, params, iparams):
+    """Cell index of coordinate x on one axis, clamped into the grid."""
+    c = to_int(floor((x - params[P_LO_X + axis]) * params[P_INV_CELL_X + axis]))
+    n = iparams[I_NCELL_X + axis]
+    if c < 0:
+        c = 0
+    if c > n - 1:
+        c = n - 1
+    return c
+
+
+@shared
+def cell_of_position(x, params, iparams):
+    cx = cell_coordinate(x[0], 0, params, iparams)
+    cy = cell_coordinate(x[1], 1, params, iparams)
+    cz = cell_coordinate(x[2], 2, params, iparams)
+    return (cz * iparams[I_NCELL_X + 1] + cy) * iparams[I_NCELL_X] + cx
+
+
+@shared
+def cell_span(x, radius, axis, params, iparams):
+    """Cells of one axis that overlap [x - radius, x + radius], as (first, last) unwrapped indices.
+
+    Open axes and axes beyond DIM clamp into the grid. On a periodic axis the indices may run below 0 or past
+    n - 1 (wrapped later); if the interval covers the whole period, the whole axis [0, n - 1] is returned once,
+    so that no cell is visited twice (the nearest image then picks the right distance)."""
+    n = iparams[I_NCELL_X + axis]
+    first = int(0)
+    last = int(0)
+    if axis < DIM:
+        inv_cell = params[P_INV_CELL_X + axis]
+        top = real(2 * n + 2)  # a periodic span reaches at most 1.5 n (radius <= L / 2)
+        below = fmin(fmax((x - radius - params[P_LO_X + axis]) * inv_cell, -top), top)
+        above = fmin(fmax((x + radius - params[P_LO_X + axis]) * inv_cell, -top), top)
+        first = to_int(floor(below))
+        last = to_int(floor(above))
+        periodic = int(PERIODIC_X)
+        if axis == 1:
+            periodic = PERIODIC_Y
+        if axis == 2:
+            periodic = PERIODIC_Z
+        if periodic == 1:
+            if last - first + 1 >= n:
+                first = 0
+                last = n - 1
+        else:
+            if first < 0:
+                first = 0
+            if last > n - 1:
+                last = n - 1
+    return vec2i(first, last)
+
+
+@shared
+def slab_distance(x, cell, axis, full, params):
+    """Distance from coordinate x to the slab of (unwrapped) cell ``cell`` on an axis; 0 if inside or if the
+    axis is visited whole (``full``)."""
+    distance = real(0.0)
+    if full == 0:
+        edge = real(1.0) / params[P_INV_CELL_X + axis]
+        lower = params[P_LO_X + axis] + real(cell) * edge
+        if x < lower:
+            distance = lower - x
+        elif x > lower + edge:
+            distance = x - lower - edge
+    return distance
+
+
+@shared
+def row_count(x_i, radius, params, iparams):
+    """Number of x-rows of cells (fixed y, z) within ``radius`` of x_i: the outer loop of every pass."""
+    span_y = cell_span(x_i[1], radius, 1, params, iparams)
+    span_z = cell_span(x_i[2], radius, 2, params, iparams)
+    return (span_y[1] - span_y[0] + 1) * (span_z[1] - span_z[0] + 1)
+
+
+@loop
+def row_span(x_i, radius, row, part, cell_start, cell_end, params, iparams):
+    """Particles [begin, end) of one piece of x-row ``row`` that may lie within ``radius`` of x_i.
+
+    Particles are sorted by cell, cells by (z, y, x), so the cells of an x-row that overlap the sphere are one
+    contiguous range of particles: a pass reads a few long runs instead of 3^d short ones. A row whose (y, z)
+    slab is farther than ``radius`` is skipped; the x-extent shrinks to the sphere's chord in that row. On a
+    periodic x axis a row wrapping around the box comes in two pieces (``part`` 0 and 1)."""
+    begin = int(0)
+    end = int(0)
+    span_y = cell_span(x_i[1], radius, 1, params, iparams)
+    span_z = cell_span(x_i[2], radius, 2, params, iparams)
+    width_y = span_y[1] - span_y[0] + 1
+    cell_y = span_y[0] + row % width_y
+    cell_z = span_z[0] + row // width_y
+    ny = iparams[I_NCELL_X + 1]
+    nz = iparams[I_NCELL_X + 2]
+    full_y = int(0)
+    if width_y >= ny:
+        full_y = 1
+    full_z = int(0)
+    if span_z[1] - span_z[0] + 1 >= nz:
+        full_z = 1
+    dy = slab_distance(x_i[1], cell_y, 1, full_y, params)
+    dz = slab_distance(x_i[2], cell_z, 2, full_z, params)
+    chord2 = radius * radius - dy * dy - dz * dz
+    if chord2 >= real(0.0):
+        span_x = cell_span(x_i[0], sqrt(chord2), 0, params, iparams)
+        nx = iparams[I_NCELL_X]
+        first = span_x[0]
+        last = span_x[1]
+        if part == 0:
+            if first < 0:
+                first = first + nx
+                last = nx - 1
+            elif last > nx - 1:
+                last = nx - 1
+        else:
+            if first < 0:
+                first = 0
+            elif last > nx - 1:
+                first = 0
+                last = last - nx
+            else:
+                last = -1  # no second piece
+        if last >= first:
+            wrapped_y = (cell_y + ny) % ny
+            wrapped_z = (cell_z + nz) % nz
+            row_base = (wrapped_z * ny + wrapped_y) * nx
+            begin = cell_start[row_base + first]
+            end = cell_end[row_base + last]
+    return vec2i(begin, end)
+
+
+@launch
+def zero_cells(c, cell_count):
+    cell_count[c] = 0
+
+
+@launch
+def cell_index(i, pos, cell_of, cell_count, params, iparams):
+    """Counting sort, step 1: each particle's cell and the number of particles per cell."""
+    c = cell_of_position(pos[i], params, iparams)
+    cell_of[i] = c
+    atomic_inc(cell_count, c)
+
+
+@launch
+def scan_blocks(b, cell_count, cell_start, block_sum, iparams):
+    """Counting sort, step 2a: exclusive scan of the counts inside one block of SCAN_BLOCK cells."""
+    start = b * SCAN_BLOCK
+    end = start + SCAN_BLOCK
+    if end > iparams[I_NCELLS]:
+        end = iparams[I_NCELLS]
+    running = int(0)
+    for c in range(start, end):
+        cell_start[c] = running
+        running += cell_count[c]
+    block_sum[b] = running
+
+
+@launch
+def scan_block_sums(k, block_sum, iparams):
+    """Counting sort, step 2b (one thread): exclusive scan of the block totals."""
+    running = int(0)
+    for b in range(iparams[I_NSCAN_BLOCKS]):
+        total = block_sum[b]
+        block_sum[b] = running
+        running += total
+
+
+@launch
+def scan_finish(c, cell_count, cell_start, cell_end, cell_fill, block_sum):
+    """Counting sort, step 2c: add the block offsets; [cell_start, cell_end) are a cell's particles."""
+    start = cell_start[c] + block_sum[c // SCAN_BLOCK]
+    cell_start[c] = start
+    cell_end[c] = start + cell_count[c]
+    cell_fill[c] = 0
+
+
+@launch
+def scatter(i, cell_of, cell_start, cell_fill, order):
+    """Counting sort, step 3: place each particle's index in its cell's range (order inside: arbitrary)."""
+    c = cell_of[i]
+    slot = atomic_inc(cell_fill, c)
+    order[cell_start[c] + slot] = i
+
+
+@launch
+def sort_cells(c, cell_start, cell_end, order):
+    """Counting sort, step 4: insertion-sort a cell's indices, so the new order is stable and reproducible."""
+    start = cell_start[c]
+    for k in range(start + 1, cell_end[c]):
+        key = order[k]
+        m = k - 1
+        moving = int(1)
+        while moving == 1:
+            if m < start:
+                moving = 0
+            elif order[m] > key:
+                order[m + 1] = order[m]
+                m -= 1
+            else:
+                moving = 0
+        order[m + 1] = key
+
+
+def reorder_source(carried: list[str]) -> str:
+    """The reorder kernel's loop body, generated from the field table: the k-th particle of the new order is
+    the order[k]-th of the old, every carried array in one pass (neighbours then sit next to each other)."""
+    outs = [f"{name}_out" for name in carried]
+    lines = [f"def reorder(k, order, {', '.join(carried)}, {', '.join(outs)}):", "    old = order[k]"]
+    lines += [f"    {name}_out[k] = {name}[old]" for name in carried]
+    return "\n".join(lines) + "\n"
