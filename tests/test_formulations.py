@@ -59,6 +59,7 @@ def test_conduction_conserves_energy_and_leaves_a_uniform_state_alone(target):
     assert errors[True] < 1.5 * errors[False] + 1e-7, errors
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("formulation", ["energy", "entropy"])
 def test_conduction_removes_the_pressure_blip_of_a_contact(target, formulation):
     """A contact in pressure equilibrium (rho 1 | 4, P = 1, 1D): SPH's smoothed density makes a pressure

@@ -30,6 +30,7 @@ def noh(target, dim, n, settings=()):
     return summary["metrics"], summary
 
 
+@pytest.mark.slow
 def test_noh_1d(target):
     metrics, summary = noh(target, 1, 100)
     assert metrics["post_shock_density_exact"] == 4.0
@@ -41,6 +42,7 @@ def test_noh_1d(target):
     assert abs(summary["energy_error"]) <= 1.1 * 6.31e-4  # exact: conserved
 
 
+@pytest.mark.slow
 def test_noh_2d(target):
     metrics, _ = noh(target, 2, 40)
     assert metrics["post_shock_density_exact"] == pytest.approx(16.0)
@@ -50,6 +52,7 @@ def test_noh_2d(target):
     assert metrics["post_shock_entropy_scatter"] <= 1.15 * 1.751e-2  # exact 0 (0.234 without conduction)
 
 
+@pytest.mark.slow
 def test_noh_3d_coarse(target):
     metrics, _ = noh(target, 3, 12)
     assert metrics["post_shock_density_exact"] == pytest.approx(64.0)

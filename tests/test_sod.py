@@ -69,6 +69,7 @@ def test_sod_1d_float32(target, precision):
     assert_within(metrics, BOUNDS[(1, 320)])
 
 
+@pytest.mark.slow
 def test_sod_3d_converges(target):
     coarse, summary = sod_metrics(target, 3, 32)
     assert_within(coarse, BOUNDS[(3, 32)])
@@ -83,6 +84,7 @@ def test_sod_3d_converges(target):
 TORO3_BOUNDS = (0.98 * 3.5473e-2, 0.98 * 9.7787e-2, 0.98 * 5.3339, 1.02 * 3.5473e-2, 1.02 * 9.7787e-2, 1.02 * 5.3339)
 
 
+@pytest.mark.slow
 def test_sod_toro3_strong_shock(target):
     backend, device = target
     summary = run_scene("sod", dim=1, n=400, backend=backend, device=device, settings=["variant=toro3"],
