@@ -181,3 +181,33 @@ def test_conduction_pair_is_antisymmetric():
     ij = phys.conduction_pair(1.0, 2.0, 0.5, 1.3, 0.4, 1.1, -0.7)
     ji = phys.conduction_pair(1.0, 0.5, 2.0, 0.4, 1.3, 1.1, -0.7)
     assert ij == -ji and ij == pytest.approx(1.0 * math.sqrt(0.9 / 1.1) * 1.5 / 1.1 * -0.7)
+
+
+def test_numpy_binding_runs_the_density_pass_like_the_device():
+    """The loop bodies run on NumPy too (the walk expanded to brute force): the density pass of a small
+    periodic 2D box gives the device's h, rho and pressure, summed in another order (to round-off)."""
+    from gpusph.host import run_item
+
+    from helpers import by_id, make_sim
+    from test_conservation import shaken_box
+
+    particles, domain = shaken_box(2, 6, seed=2)
+    sim = make_sim(particles, domain, ("warp", "cpu"), h_accept=0.0)
+    device = by_id(sim.particles())
+    phys = host_binding(sim.config)
+    n = sim.n
+    rows = sim.rows
+    arrays = {"pos": particles.pos.copy(), "vel_pred": particles.vel.copy(), "mass": particles.mass.copy(),
+              "thermal_pred": particles.entropy.copy(), "h": particles.h.copy(), "params": rows.real.copy(),
+              "iparams": rows.int.copy()}
+    arrays.update({name: np.zeros(n) for name in ("rho", "grad_h", "pressure", "c_sound", "force_factor")})
+    arrays["balsara"] = np.ones(n)
+    arrays.update({name: np.zeros((1, 3)) for name in ("grad_vx", "grad_vy", "grad_vz")})
+    arrays["status"] = np.zeros(n, dtype=np.int64)
+    arrays["cell_start"] = arrays["cell_end"] = np.zeros(1, dtype=np.int64)
+    item = phys.density_pass
+    names = item.__code__.co_varnames[1:item.__code__.co_argcount]
+    run_item(item, n, *[arrays[name] for name in names])
+    for name, key in (("h", "h"), ("rho", "rho"), ("pressure", "pressure")):
+        np.testing.assert_allclose(arrays[name], device[key], rtol=1e-12)
+    assert np.all(arrays["status"] % phys.STATUS_ITERATION == phys.STATUS_OK)

@@ -1,4 +1,4 @@
-"""Throughput of a full step on a uniform periodic 3D box (the issue's yardstick).
+"""Throughput of a full step on a uniform periodic 3D box (the yardstick of the GPU throughput targets).
 
 A step here is everything: grid build and sort, h iteration and density pass, force pass, kick/drift and the
 time-step reduction. Compilation is excluded (a warm-up run compiles) and reported separately.

@@ -222,6 +222,3 @@ def shared_functions(modules: Iterable[types.ModuleType]) -> list[Callable]:
                 found.append(value)
     return found
 
-
-def launches(modules: Iterable[types.ModuleType]) -> list[Callable]:
-    return [f for f in shared_functions(modules) if getattr(f, "gpusph_launch", False)]
