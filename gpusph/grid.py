@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .source.grid_loops import SCAN_BLOCK
+
 UNBOUNDED_REACH = 1e30
 
 
@@ -92,23 +94,21 @@ class HashGrid:
         self.capacity = 0
         self.plan: GridPlan | None = None
 
-    def _ensure_cells(self, ncells: int, scan_block: int) -> None:
+    def _ensure_cells(self, ncells: int) -> None:
         if ncells <= self.capacity:
             return
         capacity = int(ncells * 1.25) + 16
         for name in ("cell_count", "cell_start", "cell_end", "cell_fill"):
             self.arrays[name] = self.backend.array("int", capacity)
-        self.arrays["block_sum"] = self.backend.array("int", capacity // scan_block + 2)
+        self.arrays["block_sum"] = self.backend.array("int", capacity // SCAN_BLOCK + 2)
         self.capacity = capacity
 
     def build(self, h_needed: float, bbox, rows) -> GridPlan:
         """Cells of ``h_needed / cells_per_h`` over the box (open axes: over ``bbox``); ``rows`` are the
         run-time parameter rows the grid's geometry is written to and uploaded from."""
-        from .source.grid_loops import SCAN_BLOCK
-
         plan = plan_grid(self.domain, h_needed / self.cells_per_h, bbox[0], bbox[1], max_cells=max(4 * self.n, 4096))
         self.plan = plan
-        self._ensure_cells(plan.ncells, SCAN_BLOCK)
+        self._ensure_cells(plan.ncells)
         n_scan = (plan.ncells + SCAN_BLOCK - 1) // SCAN_BLOCK
         rows.set(h_reach=self.domain.reach, lo_x=plan.lower, inv_cell_x=plan.inv_cell)
         rows.set_int(ncell_x=plan.ncell, ncells=plan.ncells, nscan_blocks=n_scan)

@@ -143,16 +143,17 @@ INT_PARAMETERS = (
 )
 
 
-def _indices(table, prefix: str) -> dict[str, int]:
+def _indices(table, prefix: str, count: str) -> dict[str, int]:
+    """Offsets of a table of (name, entries, ...) rows: PREFIX_NAME for each, and ``count`` for the total."""
     out, k = {}, 0
     for name, entries, _ in table:
         out[f"{prefix}{name.upper()}"] = k
         k += entries
-    out[f"N_{'PARAMS' if prefix == 'P_' else 'IPARAMS'}"] = k
+    out[count] = k
     return out
 
 
-PARAMETER_INDEX = {**_indices(REAL_PARAMETERS, "P_"), **_indices(INT_PARAMETERS, "I_")}
+PARAMETER_INDEX = {**_indices(REAL_PARAMETERS, "P_", "N_PARAMS"), **_indices(INT_PARAMETERS, "I_", "N_IPARAMS")}
 
 # ---- reduction slots: (name, entries, merge). Sums first, then maxima, then minima (combine relies on it).
 SUM, MAX, MIN = "sum", "max", "min"
@@ -165,18 +166,9 @@ REDUCED = (
 FAR = 1.0e30  # neutral element of a minimum
 
 
-def _reduced_indices() -> dict[str, int]:
-    out, k = {}, 0
-    for name, entries, _ in REDUCED:
-        out[f"R_{name.upper()}"] = k
-        k += entries
-    out["N_REDUCED"] = k
-    out["N_SUMMED"] = sum(e for _, e, op in REDUCED if op == SUM)
-    out["N_MAXED"] = sum(e for _, e, op in REDUCED if op == MAX)
-    return out
-
-
-REDUCED_INDEX = _reduced_indices()
+REDUCED_INDEX = {**_indices(REDUCED, "R_", "N_REDUCED"),
+                 "N_SUMMED": sum(e for _, e, op in REDUCED if op == SUM),
+                 "N_MAXED": sum(e for _, e, op in REDUCED if op == MAX)}
 
 
 def neutral_row() -> list[float]:
