@@ -57,12 +57,16 @@ def build_parser() -> argparse.ArgumentParser:
                        ("accuracy", "run time against error across resolutions and settings, with a Pareto plot"),
                        ("compare", "the Sod tube by gpusph and by PySPH on this machine, time at matched error"),
                        ("formulations", "the Taylor-Sedov comparison of Springel's lecture: every formulation on one 3D blast"),
-                       ("terms", "force-pass time with and without each optional term")):
+                       ("terms", "force-pass time with and without each optional term"),
+                       ("timesteps", "time to solution with individual time steps against the global step"),
+                       ("neighbours", "the neighbour search across a range of h: one grid against one per octave")):
         b = kinds.add_parser(name, help=text, description=text)
-        b.add_argument("--backend", default="taichi,warp" if name not in ("compare", "formulations") else
+        b.add_argument("--backend", default="taichi,warp" if name not in ("compare", "formulations", "timesteps",
+                                                                         "neighbours") else
                        ("warp" if name == "compare" else "taichi"), help="comma-separated backends")
         b.add_argument("--device", default="cpu", help="comma-separated devices (cpu, cuda)")
-        b.add_argument("--precision", default="f32,f64" if name in ("throughput", "accuracy") else "f64",
+        b.add_argument("--precision", default="f32,f64" if name in ("throughput", "accuracy") else
+                       ("f32" if name in ("timesteps", "neighbours") else "f64"),
                        help="comma-separated precisions")
         b.add_argument("--out", default="bench-results", help="directory for the JSON, CSV and PNG results")
         if name == "throughput":
@@ -74,6 +78,12 @@ def build_parser() -> argparse.ArgumentParser:
             b.add_argument("--n", type=int, default=32, help="Sedov resolution (particles per unit length)")
         if name == "terms":
             b.add_argument("--n", type=int, default=20000, help="particles in the uniform box")
+        if name == "timesteps":
+            b.add_argument("--scenes", default="sedov:3:32", help="comma-separated SCENE:DIM:N")
+            b.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                           help="a parameter for every run (repeatable)")
+        if name == "neighbours":
+            b.add_argument("--n", type=int, default=32768, help="particles of the uniform box and the sphere")
         if name == "compare":
             b.add_argument("--pysph-python", default=None, help="a Python that can import pysph (default: this one)")
             b.add_argument("--n", default="320,640,1280,2560", help="comma-separated resolutions (particles per "
@@ -140,6 +150,34 @@ def _bench(args) -> int:
                                      ("precision", "precision", ""), ("terms", "terms", ""),
                                      ("N", "n_particles", "d"), ("density pass ms", "density_pass_ms", ".2f"),
                                      ("force pass ms", "force_pass_ms", ".2f")]))
+    elif args.bench == "timesteps":
+        from .bench.timesteps import SCENE_METRICS, run_timesteps
+
+        cases = []
+        for item in _split(args.scenes):
+            try:
+                scene, dim, n = item.split(":")
+                cases.append((scene, int(dim), int(n), SCENE_METRICS[scene]))
+            except (ValueError, KeyError):
+                raise UserError(f"--scenes: expected SCENE:DIM:N with a known scene, got '{item}'") from None
+        records = run_timesteps(cases, backends[0], devices[0], precisions[0], extra=args.set)
+        paths = report.write_results(args.out, "timesteps", records)
+        print(report.table(records, [("scene", "scene", ""), ("dim", "dim", "d"), ("N", "n_particles", "d"),
+                                     ("mode", "mode", ""), ("steps", "steps", "d"),
+                                     ("updates/particle", "updates_per_particle", ".1f"),
+                                     ("loop s", "loop_s", ".2f"), ("updates/s", "updates_per_s", ".3g"),
+                                     ("metric", "metric", ""), ("error", "error", "+.4g"),
+                                     ("energy error", "energy_error", "+.2e")]))
+    elif args.bench == "neighbours":
+        from .bench.timesteps import run_neighbours
+
+        records = run_neighbours(backend=backends[0], device=devices[0], precision=precisions[0], n=args.n)
+        paths = report.write_results(args.out, "neighbours", records)
+        print(report.table(records, [("state", "state", ""), ("h range", "h_range", ".1f"),
+                                     ("levels", "grid_levels", "d"), ("used", "levels_used", "d"),
+                                     ("candidates", "candidates", ".0f"), ("neighbours", "force_neighbours", ".0f"),
+                                     ("used fraction", "used_fraction", ".1%"), ("passes ms", "passes_ms", ".1f"),
+                                     ("updates/s", "updates_per_s", ".3g")]))
     else:
         from .bench.compare import plot_compare, run_compare
 
@@ -180,7 +218,8 @@ def _print_summary(summary: dict) -> None:
     print(f"{summary['scene']} {summary['dim']}D: {summary['n_particles']} particles, {summary['steps']} steps to "
           f"t = {summary['time']:.6g} on {summary['backend']}/{summary['device']}/{summary['precision']}")
     print(f"  wall time {summary['loop_s']:.2f} s (+{summary['startup_s']:.2f} s start-up and compilation), "
-          f"{summary['particle_steps_per_s']:.3g} particle-steps/s")
+          f"{summary['updates_per_particle']:.1f} updates per particle ({summary['parameters']['time_steps']} "
+          f"time steps), {summary['particle_steps_per_s']:.3g} particle updates/s")
     print(f"  relative energy error {summary['energy_error']:.3e}, momentum "
           f"({', '.join(f'{p:.2e}' for p in summary['momentum'])})")
     for key, value in summary.get("metrics", {}).items():

@@ -20,9 +20,9 @@ from .physics import PHYSICS_MODULES, kernels
 from .physics.cooling import COOLING_FUNCTIONS
 from .physics.formulations import NAMES as FORMULATIONS
 from .physics.formulations import formulation as formulation_module
-from .source import codegen, fields, grid_loops, integrate, passes, reduce
+from .source import codegen, fields, grid_loops, integrate, passes, reduce, timebins
 
-SOURCE_MODULES = (grid_loops, passes, integrate, reduce)
+SOURCE_MODULES = (grid_loops, passes, integrate, timebins, reduce)
 
 
 @dataclass(frozen=True)
@@ -41,6 +41,8 @@ class KernelConfig:
     reconstruction: bool = False
     thermal_timestep: bool = False
     energy_floor: bool = False
+    individual_steps: bool = False  # power-of-two time bins (gpusph.source.timebins)
+    grid_levels: bool = False  # a hierarchy of grids, one per octave of h (the walks loop over its levels)
 
     @property
     def uses_reconstruction(self) -> bool:
@@ -78,24 +80,45 @@ def configuration_constants(config: KernelConfig) -> dict[str, Any]:
         "USE_RECONSTRUCTION": config.uses_reconstruction,
         "USE_THERMAL_TIMESTEP": bool(config.thermal_timestep),
         "USE_ENERGY_FLOOR": bool(config.energy_floor),
+        "USE_INDIVIDUAL_STEPS": bool(config.individual_steps),
+        "USE_GRID_LEVELS": bool(config.grid_levels),
         "KERNEL_NORM": float(norm[config.dim]),
         "UNIT_BALL_VOLUME_D": float(kernels.UNIT_BALL_VOLUME[config.dim]),
     }
 
 
-def reorder_item() -> Callable:
-    """The reorder loop body, generated from the carried fields (``grid_loops.reorder_source``)."""
-    carried = fields.carried()
+def reorder_item(config: KernelConfig) -> Callable:
+    """The reorder loop body, generated from the fields carried under ``config`` (``grid_loops.reorder_source``)."""
+    carried = fields.carried(config)
     item = codegen.exec_generated(grid_loops.reorder_source(carried), {}, "reorder")
     item = codegen.launch(item)
     item.gpusph_arrays = ("order", *carried, *[f"{name}_out" for name in carried])
     return item
 
 
+def reorder_one_items(config: KernelConfig) -> list[Callable]:
+    """One reorder loop body per kind of carried array (``grid_loops.reorder_one_source``): the grid reorders
+    field by field through one spare array per kind where memory counts (individual time steps)."""
+    items = []
+    for kind, name in reorder_templates(config).items():
+        item = codegen.launch(codegen.exec_generated(grid_loops.reorder_one_source(name, kind), {}, f"reorder_{kind}"))
+        item.gpusph_arrays = ("order", name, f"{name}_out")
+        items.append(item)
+    return items
+
+
+def reorder_templates(config: KernelConfig) -> dict[str, str]:
+    """The first carried field of each kind: its names stand for any array of the kind in ``reorder_<kind>``."""
+    templates = {}
+    for name in fields.carried(config):
+        templates.setdefault(fields.FIELDS[name].kind, name)
+    return templates
+
+
 def argument_kinds() -> dict[str, str]:
     """The kind of every array a kernel may take: the fields, and the reorder's outputs."""
     kinds = fields.kinds()
-    kinds.update({f"{name}_out": kinds[name] for name in fields.carried()})
+    kinds.update({f"{name}_out": f.kind for name, f in fields.FIELDS.items() if f.size == fields.PER_PARTICLE})
     return kinds
 
 
@@ -123,7 +146,7 @@ def assemble(config: KernelConfig, primitives: dict, compile_function: Callable[
 
     def add(f: Callable) -> Callable:
         if id(f) not in compiled:
-            source = codegen.expand_walks(f, walk)
+            source = codegen.expand_walks(f, walk, levels=config.grid_levels, skin=config.individual_steps)
             compiled[id(f)] = namespace[f.__name__] = compile_function(source, namespace)
             if getattr(f, "gpusph_launch", False):
                 items.append(source)
@@ -140,7 +163,9 @@ def assemble(config: KernelConfig, primitives: dict, compile_function: Callable[
     w_name, dw_name, _ = kernels.kernel_shape(config.kernel)
     namespace["kernel_w"] = namespace[w_name]
     namespace["kernel_dw"] = namespace[dw_name]
-    add(reorder_item())
+    add(reorder_item(config))
+    for item in reorder_one_items(config):
+        add(item)
     return namespace, items
 
 
@@ -157,6 +182,10 @@ class Launches:
         arrays = self.arrays
         kernel(n, *[given[a] if a in given else arrays[a] for a in arguments])
 
+    def active(self, name: str, n_active: int, **given) -> None:
+        """Launch ``name`` for the first ``n_active`` particles of the active list only (``codegen.active``)."""
+        self(codegen.active_name(name), n_active, **given)
+
 
 def compile_launches(backend, config: KernelConfig) -> dict[str, tuple[Callable, tuple[str, ...]]]:
     """The kernels of ``config`` on ``backend`` (compiled once per process and configuration): name ->
@@ -169,6 +198,13 @@ def compile_launches(backend, config: KernelConfig) -> dict[str, tuple[Callable,
         namespace, items = assemble(config, backend.primitives(), backend.device_function, module_name,
                                     constant=backend.constant)
         kinds = argument_kinds()
-        cache[key] = {item.__name__: (backend.make_kernel(item, kinds, namespace), codegen.argument_names(item)[1:])
-                      for item in items}
+        launches = {}
+        for item in items:
+            arguments = codegen.argument_names(item)[1:]
+            launches[item.__name__] = (backend.make_kernel(item, kinds, namespace), arguments)
+            if config.individual_steps and getattr(item, "gpusph_active", False):
+                launches[codegen.active_name(item.__name__)] = (
+                    backend.make_kernel(item, kinds, namespace, over=codegen.ACTIVE_LIST),
+                    (codegen.ACTIVE_LIST, *arguments))
+        cache[key] = launches
     return cache[key]

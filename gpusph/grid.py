@@ -1,9 +1,10 @@
 """Planning the hash grid (host side): cell sizes and counts.
 
-Cells are a fraction 1/K of the largest smoothing length (K = ``cells_per_h``, default 2). A pass walks, for
-each particle, only the x-rows of cells that its search sphere touches (see ``loops.row_span``), so smaller
-cells waste fewer candidates; any radius up to half a periodic box is served, on open axes any radius.
-Open axes span the particles' bounding box, with the cell count capped (larger cells past the cap).
+Cells are a fraction 1/K of the largest smoothing length (K = ``cells_per_h``, default 2), of each level of the
+hierarchy where there are several (``grid_levels``: one grid per octave of h, see ``source.grid_loops``). A pass
+walks, for each particle, only the x-rows of cells that its search sphere touches (see ``row_pieces``), so
+smaller cells waste fewer candidates; any radius up to half a periodic box is served, on open axes any radius.
+Open axes span the particles' bounding box; the cell count of a level is capped (larger cells past the cap).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .source.fields import MAX_LEVELS
 from .source.grid_loops import SCAN_BLOCK
 
 UNBOUNDED_REACH = 1e30
@@ -51,10 +53,17 @@ class GridPlan:
 
 
 def plan_grid(domain: Domain, cell_target: float, bbox_lo, bbox_hi, max_cells: int) -> GridPlan:
-    """Cells of edge about ``cell_target`` (at least that on periodic axes; larger to keep <= max_cells)."""
+    """Cells of edge about ``cell_target`` (larger to keep <= max_cells; on periodic axes at least that)."""
     open_axes = [a for a in range(domain.dim) if not domain.periodic[a]]
     periodic_axes = [a for a in range(domain.dim) if domain.periodic[a]]
-    periodic_counts = {a: max(1, math.floor(domain.size[a] / cell_target)) for a in periodic_axes}
+
+    def periodic_counts_for(target):
+        return {a: max(1, math.floor(domain.size[a] / target)) for a in periodic_axes}
+
+    periodic_counts = periodic_counts_for(cell_target)
+    while math.prod(periodic_counts.values()) > max_cells:  # a fine level of a small box
+        cell_target *= 1.25
+        periodic_counts = periodic_counts_for(cell_target)
     cell_open = cell_target
     if open_axes:
         budget = max(1, max_cells // math.prod(periodic_counts.values()))
@@ -77,6 +86,13 @@ def plan_grid(domain: Domain, cell_target: float, bbox_lo, bbox_hi, max_cells: i
     return GridPlan(tuple(lower), tuple(inv_cell), tuple(ncell))
 
 
+def level_count(h_max: float, h_min: float, most: int) -> int:
+    """Levels of the grid hierarchy for smoothing lengths in [h_min, h_max]: one per octave, at most ``most``."""
+    if not (h_min > 0 and h_max > h_min):
+        return 1
+    return max(1, min(most, math.floor(math.log2(h_max / h_min)) + 1))
+
+
 class HashGrid:
     """The cell list, rebuilt every step: plan the cells, count-sort the particles by cell (atomics only for the
     per-cell counts; each cell's particles then sorted by their previous index, so the order is reproducible)
@@ -85,10 +101,16 @@ class HashGrid:
     ``arrays`` is the simulation's table of device arrays (by field name): the grid keeps its own there."""
 
     def __init__(self, domain: Domain, backend, launches, arrays: dict, carried: dict[str, str], n: int,
-                 cells_per_h: int):
+                 cells_per_h: int, templates: dict[str, str] | None = None):
+        """``templates`` (kind -> a carried field of that kind): reorder field by field through one spare array
+        per kind (``reorder_<kind>``) instead of all at once through a spare copy of every carried field, which
+        saves memory (individual time steps carry many fields) and costs a launch per field."""
         self.domain, self.backend, self.launches, self.arrays = domain, backend, launches, arrays
-        self.carried, self.n, self.cells_per_h = carried, n, cells_per_h
-        self.spare = {f"{name}_out": backend.array(kind, n) for name, kind in carried.items()}
+        self.carried, self.n, self.cells_per_h, self.templates = carried, n, cells_per_h, templates
+        if templates:
+            self.spare = {kind: backend.array(kind, n) for kind in templates}
+        else:
+            self.spare = {f"{name}_out": backend.array(kind, n) for name, kind in carried.items()}
         arrays["cell_of"] = backend.array("int", n)
         arrays["order"] = backend.array("int", n)
         self.capacity = 0
@@ -103,17 +125,26 @@ class HashGrid:
         self.arrays["block_sum"] = self.backend.array("int", capacity // SCAN_BLOCK + 2)
         self.capacity = capacity
 
-    def build(self, h_needed: float, bbox, rows) -> GridPlan:
-        """Cells of ``h_needed / cells_per_h`` over the box (open axes: over ``bbox``); ``rows`` are the
-        run-time parameter rows the grid's geometry is written to and uploaded from."""
-        plan = plan_grid(self.domain, h_needed / self.cells_per_h, bbox[0], bbox[1], max_cells=max(4 * self.n, 4096))
-        self.plan = plan
-        self._ensure_cells(plan.ncells)
-        n_scan = (plan.ncells + SCAN_BLOCK - 1) // SCAN_BLOCK
-        rows.set(h_reach=self.domain.reach, lo_x=plan.lower, inv_cell_x=plan.inv_cell)
-        rows.set_int(ncell_x=plan.ncell, ncells=plan.ncells, nscan_blocks=n_scan)
+    def build(self, h_needed: float, bbox, rows, levels: int = 1) -> list[GridPlan]:
+        """``levels`` grids, level L with cells of ``h_needed / 2^L / cells_per_h``, over the box (open axes:
+        over ``bbox``); ``rows`` are the run-time parameter rows the grids' geometry is written to and
+        uploaded from. Returns the levels' plans."""
+        max_cells = max(4 * self.n, 4096)
+        plans = [plan_grid(self.domain, h_needed / 2 ** level / self.cells_per_h, bbox[0], bbox[1], max_cells)
+                 for level in range(levels)]
+        self.plan = plans
+        unused = [GridPlan((0.0,) * 3, (1.0,) * 3, (1, 1, 1))] * (MAX_LEVELS - levels)
+        bases = [sum(p.ncells for p in plans[:level]) for level in range(MAX_LEVELS)]
+        ncells = sum(p.ncells for p in plans)
+        self._ensure_cells(ncells)
+        n_scan = (ncells + SCAN_BLOCK - 1) // SCAN_BLOCK
+        rows.set(h_reach=self.domain.reach, level_reach=h_needed,
+                 lo_x=[x for p in plans + unused for x in p.lower],
+                 inv_cell_x=[x for p in plans + unused for x in p.inv_cell])
+        rows.set_int(ncell_x=[c for p in plans + unused for c in p.ncell], cell_base=bases, levels=levels,
+                     ncells=ncells, nscan_blocks=n_scan)
         rows.upload()
-        launch, n, nc = self.launches, self.n, plan.ncells
+        launch, n, nc = self.launches, self.n, ncells
         launch("zero_cells", nc)
         launch("cell_index", n)
         launch("scan_blocks", n_scan)
@@ -121,7 +152,13 @@ class HashGrid:
         launch("scan_finish", nc)
         launch("scatter", n)
         launch("sort_cells", nc)
+        if self.templates:
+            for name, kind in self.carried.items():
+                template = self.templates[kind]
+                launch(f"reorder_{kind}", n, **{template: self.arrays[name], f"{template}_out": self.spare[kind]})
+                self.arrays[name], self.spare[kind] = self.spare[kind], self.arrays[name]
+            return plans
         launch("reorder", n, **self.spare)
         for name in self.carried:
             self.arrays[name], self.spare[f"{name}_out"] = self.spare[f"{name}_out"], self.arrays[name]
-        return plan
+        return plans

@@ -183,7 +183,9 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
     scale = max(abs(initial.e_tot), 1e-300)
     summary = {
         **record, "steps": sim.step_count, "time": sim.time, "startup_s": startup, "loop_s": loop_time,
-        "particle_steps_per_s": sim.n * sim.step_count / loop_time if loop_time > 0 else None,
+        "particle_updates": sim.updates, "updates_per_particle": sim.updates / sim.n,
+        # particle updates (density and force passes) per second: particle-steps/s with the global step
+        "particle_steps_per_s": sim.updates / loop_time if loop_time > 0 else None,
         "energy_error": (final.e_tot - initial.e_tot) / scale,
         "max_energy_error": max(abs(row["E_tot"] - initial.e_tot) for row in rows) / scale,
         "thermal_limited_steps": sim.thermal_limited_steps, "floored_particle_steps": sim.floored_particle_steps,

@@ -1,6 +1,7 @@
 """The step loop: backend-agnostic, drives the grid, the two passes and the leapfrog integrator.
 
-One step (kick-drift-kick leapfrog with a global Courant time step, as GADGET-2 does it):
+One step (kick-drift-kick leapfrog with a global Courant time step, as GADGET-2 does it; ``time_steps =
+individual`` runs the power-of-two bins of ``gpusph.source.timebins`` instead, see ``Simulation.substep``):
 
     kick_drift   v += a dt/2, thermal += rate dt/2, x += v dt, predict v and the thermal variable at t + dt
     grid         cell of each particle, counting sort, physical reorder by cell        (grid.HashGrid)
@@ -22,9 +23,9 @@ import numpy as np
 
 from . import backends as backends_pkg
 from .backends.base import Backend
-from .configuration import FORMULATIONS, KernelConfig, Launches, compile_launches
+from .configuration import FORMULATIONS, KernelConfig, Launches, compile_launches, reorder_templates
 from .errors import SimulationError, UserError
-from .grid import Domain, HashGrid
+from .grid import Domain, HashGrid, level_count
 from .host import host_binding
 from .physics import kernels
 from .physics.cooling import COOLING_FUNCTIONS
@@ -37,6 +38,13 @@ THERMAL_COURANT = 0.25  # C_u of the thermal time step where a formulation evolv
 # a thermal step this far below the Courant step means u falls to zero at a finite rate, which no step
 # prevents (the steps would shrink geometrically): the run stops instead
 THERMAL_STALL = 1.0e-3
+TIME_STEPS = ("global", "individual")
+NO_LIMIT = 1 << 20  # the limiter's bin difference when it is off
+# individual time steps keep the grid over sub-steps while every walk's extra reach (the farthest drift since
+# it was built) is at most this fraction of the largest h, and the largest h within this factor of the grid's
+GRID_SKIN = 0.1
+MAX_WAKE_ROUNDS = 64  # a wake-up spreads one neighbour per round; each round deepens a bin, at most 30 times
+GRID_H_RANGE = 1.25
 
 
 def _bounded(default, low=None, high=None, open_low=False, open_high=False, choices=None):
@@ -81,6 +89,17 @@ class Parameters:
     max_h_iterations: int = 100
     h_accept: float = _bounded(1e-3, low=0.0, high=0.1, open_high=True)  # accept a Newton step |dh|/h below this
     cells_per_h: int = _bounded(2, low=1, high=8)  # cell edge = largest h / cells_per_h
+    # levels of the hash grid at most: one grid per octave of h, each with cells sized by its own largest h
+    # (as many as the h range needs; 1: the single grid sized by the largest h)
+    grid_levels: int = _bounded(table.MAX_LEVELS, low=1, high=table.MAX_LEVELS)
+    # global: every particle takes the shortest step; individual: power-of-two bins (GADGET-2, SWIFT)
+    time_steps: str = _bounded("global", choices=TIME_STEPS)
+    # individual steps: the longest step is at most 2^max_time_bins times the shortest at a synchronisation
+    # point (0: every particle shares one bin, which is the global step)
+    max_time_bins: int = _bounded(16, low=0, high=20)
+    # individual steps: no step longer than this factor times a neighbour's (Saitoh & Makino 2009); a power
+    # of two; 0: no limiter
+    limiter_factor: int = _bounded(4, low=0, high=1024)
     reduce_block: int = 64  # particles per row of the first reduction level
 
     def check(self) -> None:
@@ -103,6 +122,8 @@ class Parameters:
                 else:
                     bound = (f"in {'(' if m['open_low'] else '['}{low:g}, {high:g}{')' if m['open_high'] else ']'}")
                 raise UserError(f"{f.name} must be {bound} (got {value})")
+        if self.limiter_factor & (self.limiter_factor - 1):
+            raise UserError(f"limiter_factor must be a power of two or 0 (got {self.limiter_factor})")
         if self.alpha_min > self.alpha_max:
             raise UserError(f"need alpha_min <= alpha_max (got {self.alpha_min} > {self.alpha_max})")
 
@@ -123,7 +144,8 @@ class Parameters:
                               viscosity=self.viscosity, balsara=self.balsara, formulation=self.formulation,
                               conduction=self.conduction, cooling=self.cooling,
                               alpha_switch=self.viscosity_switch != "constant",
-                              reconstruction=self.viscosity_reconstruction)
+                              reconstruction=self.viscosity_reconstruction,
+                              individual_steps=self.time_steps == "individual", grid_levels=self.grid_levels > 1)
         return replace(config, thermal_timestep=self.thermal_courant_of(config.scheme) > 0,
                        energy_floor=self.energy_floor is not None)
 
@@ -165,6 +187,8 @@ class Diagnostics:
     mass: float
     h_max: float
     dt_next: float
+    active: int = 0  # particles whose forces were computed in the step
+
 
     @property
     def e_tot(self) -> float:
@@ -173,7 +197,7 @@ class Diagnostics:
     def row(self) -> dict:
         return {"step": self.step, "time": self.time, "dt": self.dt, "E_kin": self.e_kin, "E_int": self.e_int,
                 "E_tot": self.e_tot, "px": self.momentum[0], "py": self.momentum[1], "pz": self.momentum[2],
-                "mass": self.mass, "h_max": self.h_max}
+                "mass": self.mass, "h_max": self.h_max, "active": self.active}
 
 
 class ParameterRows:
@@ -239,6 +263,11 @@ class Simulation:
                  eta_crit=(kernels.UNIT_BALL_VOLUME[dim] / n_ngb) ** (1.0 / dim),
                  box_x=[s if s > 0 else 1.0 for s in domain.size])
         rows.set_int(n=n, max_h_iterations=parameters.max_h_iterations)
+        self.individual = self.config.individual_steps
+        factor = parameters.limiter_factor
+        rows.set_int(bin_limit=factor.bit_length() - 1 if factor > 0 else NO_LIMIT)
+        self.active_blocks = -(-n // table.ACTIVE_BLOCK)
+        rows.set_int(nactive_blocks=self.active_blocks)
 
         pos = np.array(particles.pos, dtype=np.float64)
         self._check_inside(pos)
@@ -253,20 +282,34 @@ class Simulation:
             else:  # a field compiled out keeps a single row: no kernel reads it
                 rows_needed = n if f.when is None or getattr(self.config, f.when) else 1
                 self.arrays[name] = be.array(f.kind, rows_needed)
-        carried = {name: table.FIELDS[name].kind for name in table.carried()}
-        self.grid = HashGrid(domain, be, self.launches, self.arrays, carried, n, parameters.cells_per_h)
+        self.arrays["active_block"] = be.array(table.INT, self.active_blocks + 1 if self.individual else 1)
+        self.arrays["woken"] = be.array(table.INT, 1)
+        carried = {name: table.FIELDS[name].kind for name in table.carried(self.config)}
+        self.grid = HashGrid(domain, be, self.launches, self.arrays, carried, n, parameters.cells_per_h,
+                             reorder_templates(self.config) if self.individual else None)
         self.reduction = ReductionTree(be, self.launches, self.arrays, n, parameters.reduce_block)
         rows.set_int(reduce_rows=self.reduction.blocks)
         rows.allocate()
         self.h_loops = 0.0  # neighbour loops of the h iteration, summed over particles and steps
         self.thermal_limited_steps = 0  # steps whose length the thermal time step set
         self.floored_particle_steps = 0  # particles held by the energy floor, summed over steps
+        self.updates = 0  # particle updates (density and force passes), summed over steps
+        self.woken = 0  # steps cut short by the time-step limiter's wake-up, summed over steps
+        self.grid_builds = 0
+        self.skin = 0.0  # how far any particle may have drifted since the grid was built
+        self.grid_h = 0.0  # the largest h the grid was built for
+        self.grid_finest = 0.0  # the largest h of its finest level
+        # individual time steps: every particle's step ends at the interval's last tick; the clock
+        self.synchronised = True
+        self.tick = 0
+        self.interval = (0.0, 0.0, 0.0)  # (start time, Delta, end time)
 
         self.profile = False  # when on, every phase is synchronised and timed into self.phase_times
         self.phase_times: dict[str, float] = {}
         self.time = 0.0
         self.step_count = 0
         self.h_max = float(np.max(particles.h))
+        self.h_min = float(np.min(particles.h))
         self.bbox = (pos.min(axis=0), pos.max(axis=0))
         self.compute_forces()
         if self.scheme.THERMAL == "energy":
@@ -305,14 +348,56 @@ class Simulation:
                     raise UserError(f"particles outside the periodic box on axis {axis}")
 
     # ------------------------------------------------------------------ passes
-    def density_pass(self) -> None:
-        """The grid for the current largest h, then pass 1 (h iteration, density, pressure, ...)."""
+    def _list_active(self) -> int:
+        """The active list (particles whose step ends at this tick) by the blocked prefix sum; its length."""
+        if not self.individual:
+            return self.n
+        blocks = self.active_blocks
+        self.launches("count_active", blocks)
+        self.launches("scan_active", 1)
+        self.launches("list_active", blocks)
+        return int(self.backend.to_numpy(self.arrays["active_block"])[blocks])
+
+    def _launch_active(self, name: str, n_active: int) -> None:
+        """Kernel ``name`` for the active particles: over the active list, or over all when all are."""
+        if n_active == self.n:
+            self.launches(name, self.n)
+        elif n_active > 0:
+            self.launches.active(name, n_active)
+
+    def _grid_kept(self) -> bool:
+        """Whether the grid built earlier serves this sub-step (individual time steps only)."""
+        return (self.individual and self.grid.plan is not None and self.skin <= GRID_SKIN * self.grid_finest
+                and self.grid_h / GRID_H_RANGE <= self.h_max <= GRID_H_RANGE * self.grid_h
+                and self.reduced["level_reach"] <= GRID_H_RANGE * self.grid_h)
+
+    def _build_grid(self, h: float) -> None:
+        levels = level_count(h, self.h_min, self.parameters.grid_levels)
+        self.skin = 0.0
+        self.grid_h = h
+        self.grid_finest = h / 2 ** (levels - 1)
+        self.grid_builds += 1
+        self.rows.set(walk_skin=0.0)
+        self.grid.build(h, self.bbox, self.rows, levels)
+
+    def density_pass(self, keep_grid: bool = False) -> int:
+        """The grid for the current largest h (or, with ``keep_grid``, the one built earlier, every walk
+        reaching as far farther as particles may have drifted since), then pass 1 (h iteration, density,
+        pressure, ...) for the active particles (all with the global step); returns how many were active."""
         with self._phase("grid"):
-            self.grid.build(self.h_max, self.bbox, self.rows)
+            if keep_grid:
+                self.rows.set(walk_skin=self.skin)
+                self.rows.upload(reals_only=True)
+            else:
+                self._build_grid(self.h_max)
+            n_active = self._list_active()
         with self._phase("density"):
-            self.launches("density_pass", self.n)
+            self._launch_active("density_pass", n_active)
         with self._phase("host sync"):
+            self.rows.set_int(reduce_scope=1)
+            self.rows.upload()
             red = self.reduction.merge(self.reduction.rows())
+            self.rows.set_int(reduce_scope=0)
             self.h_loops += red["h_loops"]
             if red["not_converged"] > 0:
                 raise SimulationError(f"h iteration did not converge for {int(red['not_converged'])}"
@@ -325,27 +410,32 @@ class Simulation:
                 raise UserError("a smoothing length reached half the periodic box: the box is too small for "
                                 "the resolution (use more particles across it, or fewer neighbours)")
             self.h_max = red["h_max"]
-            self.rows.set(h_max=self.h_max)
+            self.rows.set(h_max=self.h_max, level_reach=red["level_reach"])
             self.rows.upload()
+        return n_active
 
-    def force_pass(self) -> None:
-        """Pass 2: accelerations, the thermal rate, local time steps."""
+    def force_pass(self, n_active: int | None = None) -> None:
+        """Pass 2: accelerations, the thermal rate, local time steps (of the active particles)."""
         with self._phase("force"):
-            self.launches("force_pass", self.n)
+            self._launch_active("force_pass", self.n if n_active is None else n_active)
 
-    def compute_forces(self) -> None:
-        self.density_pass()
-        self.force_pass()
+    def compute_forces(self, keep_grid: bool = False) -> int:
+        n_active = self.density_pass(keep_grid)
+        self.force_pass(n_active)
+        return n_active
 
-    def _reduce(self, step: int, dt: float) -> Diagnostics:
-        red = self.reduction.merge(self.reduction.rows())
+    def _reduce(self, step: int, dt: float, active: int | None = None) -> Diagnostics:
+        self.reduced = red = self.reduction.merge(self.reduction.rows())
         self.h_max = red["h_max"]
+        self.h_min = red["h_min"]
         self.bbox = (red["x_min"], red["x_max"])
         dt_next = red["dt_min"]
         if step > 0:
             self.floored_particle_steps += int(red["on_floor"])
         self.thermal_limits_next = self.config.thermal_timestep and red["dt_thermal_min"] < dt_next
-        if self.thermal_limits_next:
+        if self.thermal_limits_next and self.individual:  # each particle's bin takes its own thermal step
+            dt_next = red["dt_thermal_min"]
+        elif self.thermal_limits_next:
             if red["dt_thermal_min"] < THERMAL_STALL * dt_next:
                 raise SimulationError(
                     f"at t = {self.time:.6g} the thermal variable falls to zero at a finite rate: the step that "
@@ -354,11 +444,13 @@ class Simulation:
             dt_next = red["dt_thermal_min"]
         return Diagnostics(step=step, time=self.time, dt=dt, e_kin=red["e_kin"], e_int=red["e_int"],
                            momentum=tuple(float(x) for x in red["p"]), mass=red["mass"], h_max=self.h_max,
-                           dt_next=dt_next)
+                           dt_next=dt_next, active=self.n if active is None else active)
 
     # ------------------------------------------------------------------ stepping
     def step(self, dt: float) -> Diagnostics:
-        """Advance by dt (the caller keeps dt within the Courant limit, see ``run``)."""
+        """Advance by dt (the caller keeps dt within the Courant limit, see ``run``): the global step."""
+        if self.individual:
+            raise UserError("step(dt) is the global step: with time_steps = individual, advance with run()")
         if self.thermal_limits_next:  # the step allowed was the thermal one
             self.thermal_limited_steps += 1
         self.rows.set(dt=dt, half_dt=0.5 * dt)
@@ -376,8 +468,97 @@ class Simulation:
                 self.launches("alpha_switch", self.n)
         self.time += dt
         self.step_count += 1
+        self.updates += self.n
         with self._phase("host sync"):
             self.last = self._reduce(self.step_count, dt)
+        return self.last
+
+    # ------------------------------------------------------------------ individual time steps
+    def _limit(self, n_active: int) -> None:
+        """The limiter's wake-up: active particles signal their bins, too long steps are cut short; the woken
+        signal theirs, round after round, until no step is longer than the limit allows next to any other."""
+        if self.parameters.limiter_factor == 0:
+            return
+        woken = self.arrays["woken"]  # counts every particle ever woken: a round that adds none is the last
+        self._launch_active("limiter_scatter", n_active)
+        for _ in range(MAX_WAKE_ROUNDS):
+            self.launches("wake", self.n)
+            count = int(self.backend.to_numpy(woken)[0])
+            if count == self.woken:
+                return
+            self.woken = count
+            self.launches("limiter_scatter", self.n)
+        raise SimulationError(f"the time-step limiter's wake-up did not settle in {MAX_WAKE_ROUNDS} rounds "
+                              f"at t = {self.time:.6g}")
+
+    def open_interval(self, stop: float) -> None:
+        """At a synchronisation point: the interval Delta (the stop split into equal intervals no longer than
+        the shortest time step times the largest power of two, at most 2^max_time_bins, below the longest), then every particle's bin and
+        opening kick, and the limiter's wake-up."""
+        dt_min, dt_max = self.last.dt_next, self.reduced["dt_max"]
+        if not (dt_min > 0 and math.isfinite(dt_min) and dt_max >= dt_min):
+            raise SimulationError(f"invalid time step {dt_min} at t = {self.time}")
+        # the shortest step a power of two below the longest: the deepest bin then wastes nothing
+        bins = min(self.parameters.max_time_bins, math.floor(math.log2(min(dt_max / dt_min, 2.0 ** 30))))
+        longest = dt_min * 2.0 ** bins
+        remaining = stop - self.time
+        n_intervals = max(1, math.ceil(remaining / longest * (1 - 1e-12)))
+        delta = remaining / n_intervals
+        self.interval = (self.time, delta, stop if n_intervals == 1 else self.time + delta)
+        self.tick = 0
+        self.rows.set(tick_time=delta / 2 ** table.TICK_BITS)
+        self.rows.set_int(tick=0)
+        with self._phase("integrate"):
+            self.rows.upload()
+            self.launches("open_step", self.n)
+            self._limit(self.n)
+        with self._phase("host sync"):
+            self.reduced = self.reduction.merge(self.reduction.rows())
+            self._check_bins()
+        self.synchronised = False
+
+    def _check_bins(self) -> None:
+        if self.reduced["bin_max"] > table.TICK_BITS:
+            raise SimulationError(f"at t = {self.time:.6g} a time step is shorter than 2^-{table.TICK_BITS} of the "
+                                  f"interval ({self.interval[1]:.3g}): the time steps collapsed")
+
+    def substep(self) -> Diagnostics:
+        """To the next tick at which a step ends (individual time steps): every particle drifted, the active
+        ones' density and force passes, their closing kick and, unless the interval ends here, their next bin
+        and opening kick, and the limiter's wake-up."""
+        start, delta, end = self.interval
+        gap = int(round(self.reduced["tick_gap"]))
+        if not 0 < gap <= 2 ** table.TICK_BITS - self.tick:
+            raise SimulationError(f"the clock of the time bins is broken at t = {self.time:.6g} (gap {gap})")
+        tick_time = delta / 2 ** table.TICK_BITS
+        dt = gap * tick_time
+        self.tick += gap
+        self.rows.set(dt=dt, half_dt=0.5 * dt)
+        self.rows.set_int(tick=self.tick)
+        with self._phase("integrate"):
+            self.rows.upload()
+            self.launches("drift", self.n)
+        self.skin += self.reduced["speed_max"] * dt
+        keep_grid = self._grid_kept()
+        if not keep_grid and not all(self.domain.periodic[:self.domain.dim]):
+            with self._phase("host sync"):
+                red = self.reduction.merge(self.reduction.rows())
+                self.bbox = (red["x_min"], red["x_max"])
+        n_active = self.compute_forces(keep_grid)
+        with self._phase("integrate"):
+            if self.tick == 2 ** table.TICK_BITS:
+                self._launch_active("close_step", n_active)
+                self.synchronised = True
+                self.time = end
+            else:
+                self._launch_active("close_and_open", n_active)
+                self.time = start + self.tick * tick_time
+                self._limit(n_active)
+        self.step_count += 1
+        self.updates += n_active
+        with self._phase("host sync"):
+            self.last = self._reduce(self.step_count, dt, active=n_active)
+            self._check_bins()
         return self.last
 
     def run(self, t_end: float, output_times=(), on_output: Callable | None = None,
@@ -391,6 +572,13 @@ class Simulation:
             while self.time < stop:
                 if max_steps is not None and self.step_count >= max_steps:
                     return self.last
+                if self.individual:
+                    if self.synchronised:
+                        self.open_interval(stop)
+                    diag = self.substep()
+                    if on_step:
+                        on_step(diag)
+                    continue
                 dt_cfl = self.last.dt_next
                 if not (dt_cfl > 0 and math.isfinite(dt_cfl)):
                     raise SimulationError(f"invalid time step {dt_cfl} at t = {self.time}")
@@ -418,9 +606,12 @@ class Simulation:
         """Per particle (keyed by id order): neighbours within h_i, within max(h_i, h_j) (j != i) and
         candidates visited, at the current smoothing lengths, on a grid built for them."""
         be, a = self.backend, self.arrays
-        h_max = float(be.to_numpy(a["h"]).max())
-        self.grid.build(h_max, self.bbox, self.rows)
-        self.rows.set(h_max=h_max)
+        h = be.to_numpy(a["h"])
+        h_max, self.h_min = float(h.max()), float(h.min())
+        self._build_grid(h_max)
+        h = be.to_numpy(a["h"])  # in the grid's order, as the levels are
+        reach = float(np.max(h * 2.0 ** be.to_numpy(a["grid_level"]))) if self.config.grid_levels else h_max
+        self.rows.set(h_max=h_max, level_reach=reach)
         self.rows.upload()
         counts = be.array(table.INT, 3 * self.n)
         self.launches("neighbour_count", self.n, counts=counts)
@@ -428,14 +619,24 @@ class Simulation:
         rank = np.argsort(be.to_numpy(a["ids"]))
         return {"density": counted[rank, 0], "force": counted[rank, 1], "candidates": counted[rank, 2]}
 
+    def device_bytes(self) -> int:
+        """Bytes of device memory in the simulation's arrays (the fields, the grid's cells and spare copies,
+        the reduction tree), as allocated now."""
+        arrays = {id(a): a for a in [*self.arrays.values(), *self.grid.spare.values(),
+                                     *(level for _, level in self.reduction.levels)]}
+        return sum(self.backend.nbytes(a) for a in arrays.values())
+
     # ------------------------------------------------------------------ output
     def particles(self) -> dict[str, np.ndarray]:
         """Host copies of the particle data (in the current, cell-sorted order): the output fields of
         ``fields.FIELDS`` by name, and both forms of the thermal variable, ``entropy`` A and
         ``internal_energy`` u."""
         be, a = self.backend, self.arrays
-        out = {name: be.to_numpy(a[name]).astype(np.int64 if f.kind == table.INT else np.float64)
-               for name, f in table.FIELDS.items() if f.output}
+        # individual time steps: v and the thermal variable of the current time are the predicted ones (the
+        # kicked ones are a half step ahead where a step is open)
+        source = {"vel": "vel_pred", "thermal": "thermal_pred"} if self.individual else {}
+        out = {name: be.to_numpy(a[source.get(name, name)]).astype(np.int64 if f.kind == table.INT else np.float64)
+               for name, f in table.FIELDS.items() if f.output and table.compiled(f, self.config)}
         gamma = self.parameters.gamma
         if self.scheme.THERMAL == "entropy":
             out["entropy"] = out["thermal"]

@@ -19,7 +19,7 @@ from gpusph.run import run_scene
 def sedov_2d(target, formulation, *settings):
     backend, device = target
     return run_scene("sedov", dim=2, n=48, backend=backend, device=device, progress=False, t_end=0.01,
-                     settings=[f"formulation={formulation}", *settings])
+                     settings=[f"formulation={formulation}", "time_steps=global", *settings])
 
 
 @pytest.mark.parametrize("formulation, energy_error", [("entropy", 6.77e-4), ("energy", -5.34e-4),

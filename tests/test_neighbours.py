@@ -21,11 +21,13 @@ def random_set(dim, n, periodic, seed, box=(2.0, 2.0, 2.0), h_top=0.3):
     return Particles(pos=pos, vel=np.zeros_like(pos), mass=np.ones(n) / n, entropy=np.ones(n), h=h), domain
 
 
+@pytest.mark.parametrize("levels", [1, 4], ids=["one-grid", "4-levels"])
 @pytest.mark.parametrize("dim", [1, 2, 3])
 @pytest.mark.parametrize("periodic", [True, False], ids=["periodic", "open"])
-def test_neighbour_sets_equal_brute_force(target, dim, periodic):
+def test_neighbour_sets_equal_brute_force(target, dim, periodic, levels):
+    """With one grid sized by the largest h, and with one grid per octave of h (the h range here is 10)."""
     particles, domain = random_set(dim, 700, periodic, seed=dim + 10 * periodic)
-    sim = make_sim(particles, domain, target)
+    sim = make_sim(particles, domain, target, grid_levels=levels)
     # reset the smoothing lengths to the given ones (the constructor solved for its own)
     sim.backend.copy_into(sim.arrays["h"], _in_engine_order(sim, particles.h))
     counts = sim.neighbour_counts()
@@ -35,7 +37,7 @@ def test_neighbour_sets_equal_brute_force(target, dim, periodic):
     # the walk visits only the x-rows its search sphere cuts, shortened to the chord: every candidate lies
     # within the search radius max(h_i, max h) plus a cell diagonal of particle i (an upper bound that a walk
     # over too many rows or whole rows breaks; the lower bound, every neighbour found, is asserted above)
-    edge = 1.0 / np.array(sim.grid.plan.inv_cell[:dim])
+    edge = 1.0 / np.array(sim.grid.plan[0].inv_cell[:dim])
     reach = np.maximum(particles.h, particles.h.max()) + np.sqrt(np.sum(edge ** 2))
     d = particles.pos[:, None, :dim] - particles.pos[None, :, :dim]
     if periodic:
@@ -43,6 +45,21 @@ def test_neighbour_sets_equal_brute_force(target, dim, periodic):
         d -= size * np.round(d / size)
     within = (np.sqrt((d ** 2).sum(-1)) < reach[:, None]).sum(axis=1)
     assert np.all(counts["candidates"] <= within)
+    assert len(sim.grid.plan) == (levels if levels == 1 else 4)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_grid_levels_visit_fewer_candidates(cpu_backend, dim):
+    """Where h spans a factor 10, a grid per octave of h visits far fewer candidates per neighbour than the
+    single grid sized by the largest h (the neighbours found are the same, see above)."""
+    particles, domain = random_set(dim, 2000, True, seed=3)
+    used = {}
+    for levels in (1, 4):
+        sim = make_sim(particles, domain, (cpu_backend, "cpu"), grid_levels=levels)
+        sim.backend.copy_into(sim.arrays["h"], _in_engine_order(sim, particles.h))
+        counts = sim.neighbour_counts()
+        used[levels] = counts["force"].sum() / counts["candidates"].sum()
+    assert used[4] > 1.5 * used[1], used
 
 
 @pytest.mark.parametrize("cells_per_h", [1, 2, 3])

@@ -1,6 +1,7 @@
 """The Sedov-Taylor scene against the similarity solution: bounds measured and stated.
 
-Measured (f64, Warp and Taichi agree to 1e-12; 3D glass tiles, courant 0.075 as the scene's default), t = 0.05:
+Measured with the global step (f64, Warp and Taichi agree to 1e-12; 3D glass tiles, courant 0.075 as the
+scene's default), t = 0.05:
 
     3D n = 16 (4096 particles):  shock radius error -4.509%, energy error 3.848e-4, L1(rho) 0.3847
     2D n = 32 (1024 particles):  shock radius error -5.627%, energy error 6.756e-4, L1(rho) 0.4173
@@ -21,8 +22,10 @@ from gpusph.simulation import Simulation
 
 
 def sedov(target, dim, n, **kwargs):
+    """The scene with the global step (the scene's default individual steps: tests/test_time_bins.py)."""
     backend, device = target
-    summary = run_scene("sedov", dim=dim, n=n, backend=backend, device=device, progress=False, **kwargs)
+    summary = run_scene("sedov", dim=dim, n=n, backend=backend, device=device, progress=False,
+                        settings=["time_steps=global"], **kwargs)
     return summary["metrics"], summary
 
 

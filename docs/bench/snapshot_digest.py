@@ -1,6 +1,6 @@
 """Run a matrix of scenes with the gpusph on sys.path and write the sha256 of every snapshot dataset and of the
 diagnostics (a refactor is checked bit for bit by comparing two such files with snapshot_digest_compare.py).
-Usage: python docs/bench/snapshot_digest.py OUT_DIR [all|full|short|label,label]"""
+Usage: [DIGEST_SET=key=value,...] python docs/bench/snapshot_digest.py OUT_DIR [all|full|short|label,label]"""
 import hashlib, json, os, shutil, subprocess, sys, glob
 import h5py
 
@@ -45,6 +45,9 @@ for backend in ("warp", "taichi"):
         out = os.path.join(OUT, key)
         shutil.rmtree(out, ignore_errors=True)
         extra = ["--max-steps", "40"] if (label, args) in SHORT else []
+        # DIGEST_SET=key=value,...: settings for every run (e.g. grid_levels=1,time_steps=global to compare the
+        # single grid and the global step with code from before they had alternatives)
+        extra += [a for kv in os.environ.get("DIGEST_SET", "").split(",") if kv for a in ("--set", kv)]
         cmd = [PY, "-m", "gpusph", "run", *args, "--backend", backend, "--out", out, "--quiet", *extra]
         p = subprocess.run(cmd, capture_output=True, text=True)
         snaps = {}
@@ -54,7 +57,10 @@ for backend in ("warp", "taichi"):
                 d["Time"] = float(h["Header"].attrs["Time"])
             snaps[os.path.basename(f)] = d
         diag = os.path.join(out, "diagnostics.csv")
+        text = open(diag).read() if os.path.exists(diag) else None
+        if text and text.split("\n", 1)[0].endswith(",active"):  # the column added after dcf4119: compared apart
+            text = "".join(line.rsplit(",", 1)[0] + "\n" for line in text.splitlines())
         result[key] = {"rc": p.returncode, "stderr": p.stderr[-300:], "snaps": snaps,
-                       "diag": hashlib.sha256(open(diag, "rb").read()).hexdigest()[:16] if os.path.exists(diag) else None}
+                       "diag": hashlib.sha256(text.encode()).hexdigest()[:16] if text is not None else None}
         print(key, p.returncode, len(snaps), flush=True)
         json.dump(result, open(os.path.join(OUT, "digest.json"), "w"), indent=1)

@@ -44,8 +44,9 @@ class Backend:
     def device_function(self, f: Callable, namespace: dict) -> Callable:
         raise NotImplementedError
 
-    def make_kernel(self, item: Callable, kinds: dict[str, str], namespace: dict) -> Callable:
-        """A callable launch(n, *arrays) running item(i, *arrays) for i < n; ``kinds`` gives each array's kind."""
+    def make_kernel(self, item: Callable, kinds: dict[str, str], namespace: dict, over: str | None = None) -> Callable:
+        """A callable launch(n, *arrays) running item(i, *arrays) for i < n; ``kinds`` gives each array's kind.
+        With ``over`` the kernel takes that index array first and runs item(over[k], *arrays) for k < n."""
         raise NotImplementedError
 
     def configure_module(self, name: str) -> None:
@@ -72,7 +73,12 @@ class Backend:
     def synchronize(self) -> None:
         pass
 
+    def nbytes(self, array: Any) -> int:
+        """Device bytes of an array."""
+        raise NotImplementedError
 
-def kernel_source(item: Callable, kinds: dict[str, str], head: str, call_indent: str) -> str:
+
+def kernel_source(item: Callable, kinds: dict[str, str], head: str, call_indent: str, over: str | None = None,
+                  name: str | None = None) -> str:
     """The kernel of ``item`` with arguments annotated ``A_<kind>`` (bound by ``primitives``)."""
-    return codegen.kernel_source(item, kinds, lambda kind: f"A_{kind}", head, call_indent)
+    return codegen.kernel_source(item, kinds, lambda kind: f"A_{kind}", head, call_indent, name=name, over=over)

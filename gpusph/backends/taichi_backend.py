@@ -52,10 +52,14 @@ class TaichiBackend(Backend):
         def atomic_inc(array: ti.template(), index):
             return ti.atomic_add(array[index], 1)
 
+        @ti.func
+        def atomic_max(array: ti.template(), index, value):
+            ti.atomic_max(array[index], value)
+
         return {
-            "real": self.real, "vec3": self.vec, "vec2i": ti.types.vector(2, ti.i32), "to_int": ti.i32, "sqrt": ti.sqrt, "pow": ti.pow, "exp": ti.exp,
+            "real": self.real, "vec3": self.vec, "vec2i": ti.types.vector(2, ti.i32), "vec4i": ti.types.vector(4, ti.i32), "to_int": ti.i32, "sqrt": ti.sqrt, "pow": ti.pow, "exp": ti.exp,
             "floor": ti.floor, "fabs": ti.abs, "fmin": ti.min, "fmax": ti.max, "dot": ti.math.dot,
-            "cross": ti.math.cross, "static": ti.static, "atomic_inc": atomic_inc, "ti": ti,
+            "cross": ti.math.cross, "static": ti.static, "atomic_inc": atomic_inc, "atomic_max": atomic_max, "ti": ti,
             "A_real": ti.types.ndarray(dtype=self.real, ndim=1), "A_vec": ti.types.ndarray(dtype=self.vec, ndim=1),
             "A_int": ti.types.ndarray(dtype=ti.i32, ndim=1), "A_n": ti.i32,
         }
@@ -64,9 +68,10 @@ class TaichiBackend(Backend):
         annotations = {arg: self.ti.template() for arg in codegen.array_arguments(f)}
         return self.ti.func(codegen.rebind(f, namespace, annotations))
 
-    def make_kernel(self, item: Callable, kinds: dict[str, str], namespace: dict) -> Callable:
-        source = kernel_source(item, kinds, "    for i in range(n):\n", "        ")
-        kernel = self.ti.kernel(codegen.exec_generated(source, namespace, item.__name__ + "_kernel"))
+    def make_kernel(self, item: Callable, kinds: dict[str, str], namespace: dict, over: str | None = None) -> Callable:
+        name = item.__name__ + ("_active_kernel" if over else "_kernel")
+        source = kernel_source(item, kinds, "    for {i} in range(n):\n", "        ", over=over, name=name)
+        kernel = self.ti.kernel(codegen.exec_generated(source, namespace, name))
 
         def launch(n: int, *arrays):
             if n > 0:
@@ -91,3 +96,7 @@ class TaichiBackend(Backend):
 
     def synchronize(self) -> None:
         self.ti.sync()
+
+    def nbytes(self, array: Any) -> int:
+        item = 4 if array.dtype == self.ti.i32 else np.dtype(self.np_real).itemsize
+        return int(np.prod(array.shape)) * int(np.prod(getattr(array, "element_shape", ()) or (1,))) * item

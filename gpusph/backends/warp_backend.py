@@ -45,10 +45,14 @@ class WarpBackend(Backend):
         def atomic_inc(array: wp.array(dtype=wp.int32), index: int):
             return wp.atomic_add(array, index, 1)
 
+        @wp.func
+        def atomic_max(array: wp.array(dtype=wp.int32), index: int, value: int):
+            wp.atomic_max(array, index, value)
+
         return {
-            "real": self.real, "vec3": self.vec, "vec2i": wp.vec2i, "to_int": wp.int32, "sqrt": wp.sqrt, "pow": wp.pow, "exp": wp.exp,
+            "real": self.real, "vec3": self.vec, "vec2i": wp.vec2i, "vec4i": wp.vec4i, "to_int": wp.int32, "sqrt": wp.sqrt, "pow": wp.pow, "exp": wp.exp,
             "floor": wp.floor, "fabs": wp.abs, "fmin": wp.min, "fmax": wp.max, "dot": wp.dot,
-            "cross": wp.cross, "static": wp.static, "atomic_inc": atomic_inc, "wp": wp,
+            "cross": wp.cross, "static": wp.static, "atomic_inc": atomic_inc, "atomic_max": atomic_max, "wp": wp,
             "A_real": wp.array(dtype=self.real), "A_vec": wp.array(dtype=self.vec),
             "A_int": wp.array(dtype=wp.int32), "A_n": wp.int32,
         }
@@ -69,9 +73,9 @@ class WarpBackend(Backend):
         annotations = {arg: typing.Any for arg in codegen.argument_names(f)}
         return self.wp.func(codegen.rebind(f, namespace, annotations), module=namespace["__name__"])
 
-    def make_kernel(self, item: Callable, kinds: dict[str, str], namespace: dict) -> Callable:
-        source = kernel_source(item, kinds, "    i = wp.tid()\n", "    ")
-        name = item.__name__ + "_kernel"
+    def make_kernel(self, item: Callable, kinds: dict[str, str], namespace: dict, over: str | None = None) -> Callable:
+        name = item.__name__ + ("_active_kernel" if over else "_kernel")
+        source = kernel_source(item, kinds, "    {i} = wp.tid()\n", "    ", over=over, name=name)
         kernel = self.wp.kernel(codegen.exec_generated(source, namespace, name), module=namespace["__name__"])
         wp, device = self.wp, self.wp_device
 
@@ -98,4 +102,7 @@ class WarpBackend(Backend):
 
     def synchronize(self) -> None:
         self.wp.synchronize_device(self.wp_device)
+
+    def nbytes(self, array: Any) -> int:
+        return int(array.capacity)
 

@@ -17,11 +17,12 @@ from ..scenes import SCENES
 SWEEPS = [
     ("sod", 1, (160, 320, 640, 1280, 2560), "L1_density", ({}, {"n_neighbours": 5.0})),
     ("sod", 1, (320, 640, 1280), "L1_density", ({"kernel": "quintic"}, {"kernel": "wendland_c2"},
-                                                {"formulation": "energy"}, {"viscosity_switch": "morris-monaghan"})),
+                                                {"formulation": "energy"}, {"viscosity_switch": "morris-monaghan"},
+                                                {"time_steps": "global"}, {"time_steps": "individual"})),
     ("sod", 3, (32, 48, 64), "L1_density", ({},)),
 ]
 OPTIONAL_SWEEPS = [  # scenes that exist once their modules are registered
-    ("sedov", 3, (16, 24), "shock_radius_error", ({},)),
+    ("sedov", 3, (16, 24), "shock_radius_error", ({"time_steps": "global"}, {"time_steps": "individual"})),
     ("gresho", 2, (32, 64), "L1_vphi", ({},)),
 ]
 
@@ -45,7 +46,8 @@ def run_accuracy(backends=("taichi", "warp"), devices=("cpu",), precisions=("f64
                 "device": device, "precision": precision,
                 "n_neighbours": summary["parameters"]["n_neighbours"] or "default",
                 "variant": ", ".join(f"{k}={v}" for k, v in variant.items()) or "default",
-                "kernel": summary["parameters"]["kernel"], "wall_s": summary["loop_s"],
+                "kernel": summary["parameters"]["kernel"], "time_steps": summary["parameters"]["time_steps"],
+                "wall_s": summary["loop_s"], "updates_per_particle": summary["updates_per_particle"],
                 "startup_s": summary["startup_s"], "steps": summary["steps"],
                 "particle_steps_per_s": summary["particle_steps_per_s"], "metric": f"|{metric}|",
                 "error": abs(metrics[metric]) if metric in metrics else None, "energy_error": summary["energy_error"], "metrics": metrics,

@@ -1,7 +1,7 @@
 """The Taylor-Sedov comparison of formulations in Springel's lecture, and the cost of each term of the force pass.
 
-``run_formulations``: the same 3D Sedov blast (``gpusph.scenes.sedov``) with every formulation, to the end
-time: the total energy error at the end and its largest excursion, the shock radius against
+``run_formulations``: the same 3D Sedov blast (``gpusph.scenes.sedov``) with every formulation and the global
+time step, to the end time: the total energy error at the end and its largest excursion, the shock radius against
 R(t) = beta (E t^2 / rho)^(1/5), beta = 1.15167, and the peak density. Formulations that evolve u get the
 thermal time step (``Parameters.thermal_courant``); one whose u still falls to zero at a finite rate is run
 again with an explicit energy floor a tenth of the background's u, and the record says how many
@@ -32,7 +32,7 @@ def run_formulations(n: int = 32, dim: int = 3, backend: str | None = None, devi
     gamma = sedov.DEFAULT_PARAMETERS["gamma"]
     u_background = sedov.SETTINGS["p_background"] / ((gamma - 1.0) * sedov.SETTINGS["rho"])
     for formulation in FORMULATIONS:
-        settings = [f"formulation={formulation}"]
+        settings = [f"formulation={formulation}", "time_steps=global"]  # the lecture's comparison: one global step
         stopped = None
         try:
             summary = run_scene("sedov", dim=dim, n=n, backend=backend, device=device, precision=precision,

@@ -50,7 +50,9 @@ DEFAULT_N = {3: 32, 2: 128}
 SETTINGS = {"energy": 1.0, "rho": 1.0, "p_background": 1e-6, "ic": "glass", "glass_tile": 0, "bin_width": 0.0}
 # courant 0.075, half the engine's default: the run's total energy error scales as C^2 (docs/results.md,
 # "Taylor-Sedov comparison of formulations")
-DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "courant": 0.075}
+# individual time steps: as accurate as the global step on the shock radius at a fraction of the particle updates
+# (measured: docs/results.md, "Individual time steps")
+DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "courant": 0.075, "time_steps": "individual"}
 GLASS_TILE = {2: 16, 3: 8}  # glass_tile = 0: these (particles per side of the periodic glass tile)
 
 

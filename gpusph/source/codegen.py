@@ -5,10 +5,12 @@ once with a small vocabulary of names that each compiler binds to its own primit
 
     real(x)          the floating-point type of the run (float32 or float64): every literal is ``real(0.5)``
     to_int(x)        cast to a 32-bit integer (truncation)
-    vec3(x, y, z)    a 3-vector of ``real``;  vec2i(a, b) a pair of ints
+    vec3(x, y, z)    a 3-vector of ``real``;  vec2i(a, b), vec4i(a, b, c, d) two or four ints
     sqrt, pow, exp, floor, fabs, fmin, fmax, dot, cross
     static(c)        compile-time branch elimination (``wp.static`` / ``ti.static``)
     atomic_inc(a, k) returns a[k] and adds 1 to it (only the grid's counting sort uses it)
+    atomic_max(a, k, v) a[k] = max(a[k], v) on int32 (only the time-step limiter's wake-up uses it: the
+                     result does not depend on the order)
 
 plus the configuration's compile-time constants (``DIM``, ``PERIODIC_X``, ``USE_BALSARA``, ...) and the
 run-time parameter indices of :mod:`gpusph.source.fields`. Rebinding is ``types.FunctionType(f.__code__,
@@ -28,8 +30,9 @@ The neighbour walk is written once, as a marker::
     for j in neighbours(x_i, radius):
         ...
 
-which :func:`expand_walks` turns into the hash-grid walk (``row_count`` / ``row_span`` of
-``gpusph.source.grid_loops``: the x-rows of cells the sphere cuts, each row one contiguous run of particles)
+which :func:`expand_walks` turns into the hash-grid walk (``row_count`` / ``row_pieces`` of
+``gpusph.source.grid_loops``: on every level of the grid, the x-rows of cells the sphere cuts, each row one
+contiguous run of particles; the name ``LEVEL_REACH`` in the radius is the walked level's largest h)
 for the device compilers, and into a brute-force loop over all particles for the NumPy binding. The function
 holding a walk must take ``cell_start``, ``cell_end``, ``params`` and ``iparams``. Loop variables that are
 reassigned inside loops are declared with a type, ``k = int(0)`` / ``x = real(0.0)``, as Warp requires.
@@ -48,8 +51,8 @@ from typing import Callable, Iterable, Sequence
 from .fields import FIELDS
 
 # the names every compiler binds (checked when a backend compiles)
-VOCABULARY = ("real", "to_int", "vec3", "vec2i", "sqrt", "pow", "exp", "floor", "fabs", "fmin", "fmax", "dot",
-              "cross", "static", "atomic_inc")
+VOCABULARY = ("real", "to_int", "vec3", "vec2i", "vec4i", "sqrt", "pow", "exp", "floor", "fabs", "fmin", "fmax", "dot",
+              "cross", "static", "atomic_inc", "atomic_max")
 
 FORMULA = "formula"
 LOOP = "loop"
@@ -81,6 +84,20 @@ def launch(f: Callable) -> Callable:
     return f
 
 
+ACTIVE_LIST = "active_list"
+
+
+def active(f: Callable) -> Callable:
+    """Mark a kernel as launched also over the active list alone (individual time steps): thread k runs
+    ``f(active_list[k], ...)``. Its compiled name is ``active_name(f.__name__)``."""
+    f.gpusph_active = True
+    return f
+
+
+def active_name(name: str) -> str:
+    return f"{name}_active"
+
+
 def array_arguments(f: Callable) -> tuple[str, ...]:
     """The arguments of a shared function that are arrays (Taichi passes them as ``ti.template()``)."""
     names = argument_names(f)
@@ -103,7 +120,7 @@ def rebind(f: Callable, namespace: dict, annotations: dict | None = None) -> Cal
 
 
 def _copy_marks(f: Callable, g: Callable) -> None:
-    for attribute in ("gpusph_kind", "gpusph_launch", "gpusph_arrays"):
+    for attribute in ("gpusph_kind", "gpusph_launch", "gpusph_arrays", "gpusph_active"):
         if hasattr(f, attribute):
             setattr(g, attribute, getattr(f, attribute))
 
@@ -128,30 +145,61 @@ GRID_WALK = "grid"
 BRUTE_FORCE_WALK = "brute-force"
 
 
-def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list, walk: str, tag: int) -> ast.For:
-    """The loops that visit every candidate j of the sphere (centre, radius)."""
+def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list, walk: str, tag: int,
+               levels: bool = True, skin: bool = True) -> ast.For:
+    """The loops that visit every candidate j of the sphere (centre, radius): over the grid's levels (or its
+    one level, ``levels`` off), each radius grown by P_WALK_SKIN where the grid is kept over sub-steps
+    (``skin``)."""
     if walk == BRUTE_FORCE_WALK:  # every particle is a candidate: iparams[I_N] of them
         template = f"for {ast.unparse(target)} in range(iparams[I_N]):\n    pass\n"
         nest = ast.parse(template).body[0]
         nest.body = body
         return nest
-    row, part, span = f"walk_row_{tag}", f"walk_part_{tag}", f"walk_span_{tag}"
-    c, r = ast.unparse(centre), ast.unparse(radius)
-    template = (
-        f"for {row} in range(row_count({c}, {r}, params, iparams)):\n"
+    level, row, part, span, reach = (f"walk_{name}_{tag}" for name in ("level", "row", "part", "span", "radius"))
+    c = ast.unparse(centre)
+    # the radius on each level (LEVEL_REACH: that level's largest h), and as much farther as particles may
+    # have drifted since the grid was built (P_WALK_SKIN)
+    r = ast.unparse(_LevelReach(level if levels else "0").visit(radius))
+    if skin:
+        r = f"({r}) + params[P_WALK_SKIN]"
+    first, last = f"walk_first_{tag}", f"walk_last_{tag}"
+    rows = (
+        f"for {row} in range(row_count({c}, {reach}, {level}, params, iparams)):\n"
+        f"    {span} = row_pieces({c}, {reach}, {level}, {row}, cell_start, cell_end, params, iparams)\n"
         f"    for {part} in range(2):\n"
-        f"        {span} = row_span({c}, {r}, {row}, {part}, cell_start, cell_end, params, iparams)\n"
-        f"        for {ast.unparse(target)} in range({span}[0], {span}[1]):\n"
+        f"        {first} = {span}[0]\n"
+        f"        {last} = {span}[1]\n"
+        f"        if {part} == 1:\n"
+        f"            {first} = {span}[2]\n"
+        f"            {last} = {span}[3]\n"
+        f"        for {ast.unparse(target)} in range({first}, {last}):\n"
         f"            pass\n"
     )
+    if not levels:  # the single grid sized by the largest h
+        nest = ast.parse(rows.replace(reach, r).replace(level, "0")).body[0]
+        nest.body[1].body[3].body = body
+        return nest
+    template = f"for {level} in range(iparams[I_LEVELS]):\n    {reach} = {r}\n" + textwrap.indent(rows, "    ")
     nest = ast.parse(template).body[0]
-    nest.body[0].body[1].body = body
+    nest.body[1].body[1].body[3].body = body
     return nest
 
 
+class _LevelReach(ast.NodeTransformer):
+    """``LEVEL_REACH`` in a walk's radius: the largest h of the level being walked."""
+
+    def __init__(self, level: str):
+        self.level = level
+
+    def visit_Name(self, node: ast.Name):
+        if node.id == "LEVEL_REACH":
+            return ast.parse(f"level_reach({self.level}, params)", mode="eval").body
+        return node
+
+
 class _ExpandWalks(ast.NodeTransformer):
-    def __init__(self, walk: str):
-        self.walk = walk
+    def __init__(self, walk: str, levels: bool, skin: bool):
+        self.walk, self.levels, self.skin = walk, levels, skin
         self.count = 0
 
     def visit_For(self, node: ast.For):
@@ -162,11 +210,13 @@ class _ExpandWalks(ast.NodeTransformer):
         if len(call.args) != 2 or call.keywords or node.orelse:
             raise SyntaxError("the neighbour walk is 'for j in neighbours(centre, radius):' with no else")
         self.count += 1
-        return _walk_nest(node.target, call.args[0], call.args[1], node.body, self.walk, self.count)
+        return _walk_nest(node.target, call.args[0], call.args[1], node.body, self.walk, self.count, self.levels,
+                          self.skin)
 
 
-def expand_walks(f: Callable, walk: str = GRID_WALK) -> Callable:
-    """``f`` with every ``for j in neighbours(centre, radius):`` expanded (``f`` itself if it has none)."""
+def expand_walks(f: Callable, walk: str = GRID_WALK, levels: bool = True, skin: bool = True) -> Callable:
+    """``f`` with every ``for j in neighbours(centre, radius):`` expanded (``f`` itself if it has none): over
+    the grid's levels unless ``levels`` is off, the radius grown by the grid's skin where ``skin`` is on."""
     try:
         source = textwrap.dedent(inspect.getsource(f))
     except (OSError, TypeError):
@@ -176,7 +226,7 @@ def expand_walks(f: Callable, walk: str = GRID_WALK) -> Callable:
     tree = ast.parse(source)
     definition = tree.body[0]
     definition.decorator_list = []
-    expander = _ExpandWalks(walk)
+    expander = _ExpandWalks(walk, levels, skin)
     expander.visit(definition)
     if expander.count == 0:
         return f
@@ -191,16 +241,19 @@ def expand_walks(f: Callable, walk: str = GRID_WALK) -> Callable:
 
 # ------------------------------------------------------------------------------------------------ kernels
 def kernel_source(item: Callable, kinds: dict[str, str], annotation: Callable[[str], str], head: str,
-                  call_indent: str, name: str | None = None) -> str:
+                  call_indent: str, name: str | None = None, over: str | None = None) -> str:
     """Source of the kernel that runs ``item(i, *arrays)`` for every i: its arrays are the item's own
     arguments after the index, their kinds from ``kinds`` (the field table); ``head`` opens the parallel loop
-    over ``i`` (it may use ``n``)."""
+    over the thread index named ``{i}`` (it may use ``n``). With ``over`` (an index array's name) the loop runs over k and
+    ``i = over[k]``: the kernel takes that array first."""
     arrays = argument_names(item)[1:]
-    params = ", ".join(f"{arg}: {annotation(kinds[arg])}" for arg in arrays)
+    params = ", ".join(f"{arg}: {annotation(kinds[arg])}" for arg in ((over,) if over else ()) + arrays)
+    index = f"{over}[k]" if over else "i"
+    head = head.format(i="k" if over else "i")
     return (
         f"def {name or item.__name__ + '_kernel'}(n: {annotation('n')}, {params}):\n"
         f"{head}"
-        f"{call_indent}{item.__name__}(i, {', '.join(arrays)})\n"
+        f"{call_indent}{item.__name__}({index}, {', '.join(arrays)})\n"
     )
 
 

@@ -26,6 +26,7 @@ CARRIED = "carried"  # belongs to a particle: moves with it when particles are r
 DENSITY = "density"  # written by the density pass
 FORCE = "force"  # written by the force pass
 GRID = "grid"  # the hash grid's
+ACTIVITY = "activity"  # individual time steps: the list of active particles and its block counts
 RUN = "run"  # the run-time parameter rows
 REDUCTION = "reduction"  # the reduction tree's levels, diagnostics
 
@@ -33,6 +34,7 @@ REDUCTION = "reduction"  # the reduction tree's levels, diagnostics
 PER_PARTICLE = "particles"
 PER_CELL = "cells"
 PER_SCAN_BLOCK = "scan blocks"
+PER_ACTIVE_BLOCK = "active blocks"  # blocks of ACTIVE_BLOCK particles, for the compaction of the active list
 OWN = "own"  # sized by its owner (parameter rows, reduction levels)
 
 
@@ -45,6 +47,7 @@ class Field:
     size: str = PER_PARTICLE
     when: str | None = None  # a KernelConfig property: a single row unless it is true
     output: bool = False  # returned by Simulation.particles()
+    scratch: bool = False  # read only in the sub-step that writes it: never carried
 
 
 FIELDS: dict[str, Field] = {
@@ -74,6 +77,28 @@ FIELDS: dict[str, Field] = {
     "dt_thermal": Field(REAL, FORCE, "the thermal variable's time step C_u |thermal / rate| where it falls",
                         when="thermal_timestep"),
     "div_v": Field(REAL, FORCE, "velocity divergence"),
+    "time_bin": Field(INT, CARRIED, "individual time steps: the bin b of the step, Delta / 2^b",
+                      when="individual_steps", output=True),
+    "tick_begin": Field(INT, CARRIED, "individual time steps: the tick the particle's step began at",
+                        when="individual_steps"),
+    "tick_end": Field(INT, CARRIED, "individual time steps: the tick it ends at (active when the clock is "
+                      "there)", when="individual_steps"),
+    "ngb_bin": Field(INT, FORCE, "individual time steps: the deepest bin among the neighbours (the limiter)",
+                     when="individual_steps", scratch=True),
+    "ngb_bin_min": Field(INT, FORCE, "individual time steps: the shallowest bin among the neighbours",
+                         when="individual_steps", scratch=True),
+    "limiter_signal": Field(INT, FORCE, "individual time steps: 1 where an opened step may be too short for a "
+                            "neighbour's (its bin deepened, or a neighbour sits more than the limit shallower)",
+                            when="individual_steps", scratch=True),
+    "wake_bin": Field(INT, FORCE, "individual time steps: the deepest bin of an active neighbour (the "
+                      "limiter's wake-up)", when="individual_steps", scratch=True),
+    "woken": Field(INT, ACTIVITY, "steps the limiter's wake-up cut short (an int32 counter: a round that "
+                   "leaves it unchanged woke nobody)", size=OWN),
+    "active_list": Field(INT, ACTIVITY, "indices of the active particles, in particle order"),
+    "active_block": Field(INT, ACTIVITY, "active particles per block, then their exclusive scan",
+                          size=PER_ACTIVE_BLOCK),
+    "grid_level": Field(INT, CARRIED, "the level of the grid the particle was placed in at the last build",
+                        when="grid_levels"),
     "cell_of": Field(INT, GRID, "the particle's cell"),
     "order": Field(INT, GRID, "old index of the k-th particle of the new order"),
     "cell_count": Field(INT, GRID, "particles per cell", size=PER_CELL),
@@ -93,8 +118,18 @@ FIELDS: dict[str, Field] = {
 DERIVED_OUTPUTS = {"entropy": "Entropy", "internal_energy": "InternalEnergy"}
 
 
-def carried() -> list[str]:
-    return [name for name, f in FIELDS.items() if f.role == CARRIED]
+def compiled(f: Field, config) -> bool:
+    """Whether field ``f`` is in use under ``config`` (a KernelConfig; None: every field)."""
+    return f.when is None or config is None or bool(getattr(config, f.when))
+
+
+def carried(config=None) -> list[str]:
+    """The fields that move with their particle when particles are reordered (those in use under config).
+    With individual time steps an inactive particle keeps what its last passes wrote, so those fields move
+    with it too."""
+    passes = (DENSITY, FORCE) if config is not None and config.individual_steps else ()
+    return [name for name, f in FIELDS.items() if compiled(f, config) and not f.scratch
+            and (f.role == CARRIED or (f.role in passes and f.size == PER_PARTICLE))]
 
 
 def kinds() -> dict[str, str]:
@@ -107,6 +142,8 @@ def snapshot_names() -> dict[str, str]:
     return {**names, **DERIVED_OUTPUTS}
 
 
+MAX_LEVELS = 4  # levels of the hash grid hierarchy at most (one per octave of h)
+
 # ---- run-time parameters: (name, entries, what it is). Names that are Parameters fields are copied from them.
 REAL_PARAMETERS = (
     ("gamma", 1, "adiabatic index"),
@@ -117,10 +154,12 @@ REAL_PARAMETERS = (
     ("dt", 1, "the step"),
     ("half_dt", 1, "half the step"),
     ("h_reach", 1, "the largest h the box allows (half the shortest periodic length)"),
-    ("lo_x", 3, "grid origin (x, y, z)"),
-    ("inv_cell_x", 3, "inverse cell edge (x, y, z)"),
+    ("lo_x", 3 * MAX_LEVELS, "grid origin (x, y, z) of each level"),
+    ("inv_cell_x", 3 * MAX_LEVELS, "inverse cell edge (x, y, z) of each level"),
     ("box_x", 3, "periodic length (x, y, z)"),
-    ("h_max", 1, "the largest h after the density pass: the force pass searches max(h_i, h_max)"),
+    ("h_max", 1, "the largest h after the density pass"),
+    ("level_reach", 1, "the grid levels' reach: level L's particles have h <= this / 2^L (the force pass "
+     "searches max(h_i, it) on each level)"),
     ("h_accept", 1, "relative Newton step below which the h iteration stops without a verification loop"),
     ("alpha_u", 1, "artificial conduction (Price 2008)"),
     ("cooling_u_floor", 1, "cooling: the internal energy floor"),
@@ -132,14 +171,23 @@ REAL_PARAMETERS = (
     ("reconstruction_residual", 1, "the fraction of the velocity jump the reconstruction always leaves"),
     ("thermal_courant", 1, "C_u of the thermal time step dt_i <= C_u thermal_i / |d thermal_i / dt|"),
     ("energy_floor", 1, "the internal energy no particle is let below, where that is on"),
+    ("tick_time", 1, "individual time steps: the time of one tick, Delta / 2^TICK_BITS"),
+    ("walk_skin", 1, "how far any particle may have drifted since the grid was built (0 with the global step, "
+     "which builds it every step): every neighbour walk searches this much farther"),
 )
 INT_PARAMETERS = (
     ("n", 1, "number of particles"),
-    ("ncell_x", 3, "cells per axis (x, y, z)"),
+    ("ncell_x", 3 * MAX_LEVELS, "cells per axis (x, y, z) of each level"),
+    ("cell_base", MAX_LEVELS, "the first cell of each level"),
+    ("levels", 1, "levels of the grid"),
     ("ncells", 1, "cells in all"),
     ("max_h_iterations", 1, ""),
     ("reduce_rows", 1, "rows of the first reduction level (each sums every reduce_rows-th particle)"),
     ("nscan_blocks", 1, "blocks of the exclusive scan"),
+    ("tick", 1, "individual time steps: the clock, in ticks since the synchronisation point"),
+    ("bin_limit", 1, "individual time steps: the most bins a particle may be shallower than a neighbour"),
+    ("nactive_blocks", 1, "blocks of the active list's compaction"),
+    ("reduce_scope", 1, "0: every reduction slot; 1: only the density pass's checks and the extrema of h"),
 )
 
 
@@ -160,8 +208,8 @@ SUM, MAX, MIN = "sum", "max", "min"
 REDUCED = (
     ("e_kin", 1, SUM), ("e_int", 1, SUM), ("p", 3, SUM), ("mass", 1, SUM), ("grid_too_small", 1, SUM),
     ("not_converged", 1, SUM), ("h_loops", 1, SUM), ("bad_pressure", 1, SUM), ("on_floor", 1, SUM),
-    ("h_max", 1, MAX), ("x_max", 3, MAX),
-    ("dt_min", 1, MIN), ("x_min", 3, MIN), ("dt_thermal_min", 1, MIN),
+    ("h_max", 1, MAX), ("level_reach", 1, MAX), ("x_max", 3, MAX), ("bin_max", 1, MAX), ("dt_max", 1, MAX), ("speed_max", 1, MAX),
+    ("dt_min", 1, MIN), ("x_min", 3, MIN), ("dt_thermal_min", 1, MIN), ("tick_gap", 1, MIN), ("h_min", 1, MIN),
 )
 FAR = 1.0e30  # neutral element of a minimum
 
@@ -186,5 +234,11 @@ STATUS = {
     "STATUS_ITERATION": 4,
 }
 
+# ---- individual time steps: the clock of one synchronisation interval Delta has 2^TICK_BITS ticks; a step of
+# bin b lasts 2^(TICK_BITS - b) ticks. 30 bits keep every tick an int32.
+TICK_BITS = 30
+ACTIVE_BLOCK = 1024  # particles per block of the active list's compaction
+
 # the names shared source reads from here
-CONSTANTS = {**PARAMETER_INDEX, **REDUCED_INDEX, **STATUS, "FAR": FAR}
+CONSTANTS = {**PARAMETER_INDEX, **REDUCED_INDEX, **STATUS, "FAR": FAR, "TICK_BITS": TICK_BITS, "MAX_LEVELS": MAX_LEVELS,
+             "ACTIVE_BLOCK": ACTIVE_BLOCK}

@@ -1,6 +1,12 @@
 """The hash grid, written once as shared source: geometry, cells, the counting sort, the walk's two helpers.
 
-Particles are sorted by cell, cells by (z, y, x). ``row_count`` and ``row_span`` are the neighbour walk's
+The grid is a hierarchy of I_LEVELS hash grids, one per octave of h (level L holds the particles with
+h in (R / 2^(L+1), R / 2^L], R = P_LEVEL_REACH at the build, the last level everything smaller), each with
+cells sized by its own largest h, their cells numbered one after the other (I_CELL_BASE). A walk visits every
+level: the density pass with the particle's own h, the force pass with max(h_i, the level's largest h), so
+r < max(h_i, h_j) is still found while a small-h particle no longer searches the largest h of the box.
+With one level (an h range under a factor 2, or ``grid_levels = 1``) it is the single grid sized by the
+largest h. Particles are sorted by cell, cells by (level, z, y, x). ``row_count`` and ``row_pieces`` are the neighbour walk's
 logic: a walk (``for j in neighbours(x_i, radius):``, expanded by ``gpusph.source.codegen``) visits the x-rows of
 cells its sphere cuts, each row one contiguous run of particles shortened to the sphere's chord. Atomics are
 used only to count particles per cell; each cell's particles are then sorted by their previous index, so the
@@ -61,10 +67,31 @@ def wrap_position(x, params):
 
 # ------------------------------------------------------------------------------------------------ hash grid
 @shared
-def cell_coordinate(x, axis, params, iparams):
-    """Cell index of coordinate x on one axis, clamped into the grid."""
-    c = to_int(floor((x - params[P_LO_X + axis]) * params[P_INV_CELL_X + axis]))
-    n = iparams[I_NCELL_X + axis]
+def level_reach(level, params):
+    """The largest h of a grid level: P_LEVEL_REACH / 2^level."""
+    reach = real(params[P_LEVEL_REACH])
+    for k in range(level):
+        reach = reach * real(0.5)
+    return reach
+
+
+@shared
+def grid_level_of(h_i, params, iparams):
+    """The level of a particle of smoothing length h_i: the octave below P_LEVEL_REACH it falls in."""
+    level = int(0)
+    bound = real(real(0.5) * params[P_LEVEL_REACH])
+    while level < iparams[I_LEVELS] - 1 and h_i <= bound:
+        level += 1
+        bound = bound * real(0.5)
+    return level
+
+
+@shared
+def cell_coordinate(x, axis, level, params, iparams):
+    """Cell index of coordinate x on one axis of a level, clamped into the grid."""
+    k = 3 * level + axis
+    c = to_int(floor((x - params[P_LO_X + k]) * params[P_INV_CELL_X + k]))
+    n = iparams[I_NCELL_X + k]
     if c < 0:
         c = 0
     if c > n - 1:
@@ -73,28 +100,30 @@ def cell_coordinate(x, axis, params, iparams):
 
 
 @shared
-def cell_of_position(x, params, iparams):
-    cx = cell_coordinate(x[0], 0, params, iparams)
-    cy = cell_coordinate(x[1], 1, params, iparams)
-    cz = cell_coordinate(x[2], 2, params, iparams)
-    return (cz * iparams[I_NCELL_X + 1] + cy) * iparams[I_NCELL_X] + cx
+def cell_of_position(x, level, params, iparams):
+    cx = cell_coordinate(x[0], 0, level, params, iparams)
+    cy = cell_coordinate(x[1], 1, level, params, iparams)
+    cz = cell_coordinate(x[2], 2, level, params, iparams)
+    k = 3 * level
+    return iparams[I_CELL_BASE + level] + (cz * iparams[I_NCELL_X + k + 1] + cy) * iparams[I_NCELL_X + k] + cx
 
 
 @shared
-def cell_span(x, radius, axis, params, iparams):
+def cell_span(x, radius, axis, level, params, iparams):
     """Cells of one axis that overlap [x - radius, x + radius], as (first, last) unwrapped indices.
 
     Open axes and axes beyond DIM clamp into the grid. On a periodic axis the indices may run below 0 or past
     n - 1 (wrapped later); if the interval covers the whole period, the whole axis [0, n - 1] is returned once,
     so that no cell is visited twice (the nearest image then picks the right distance)."""
-    n = iparams[I_NCELL_X + axis]
+    k = 3 * level + axis
+    n = iparams[I_NCELL_X + k]
     first = int(0)
     last = int(0)
     if axis < DIM:
-        inv_cell = params[P_INV_CELL_X + axis]
+        inv_cell = params[P_INV_CELL_X + k]
         top = real(2 * n + 2)  # a periodic span reaches at most 1.5 n (radius <= L / 2)
-        below = fmin(fmax((x - radius - params[P_LO_X + axis]) * inv_cell, -top), top)
-        above = fmin(fmax((x + radius - params[P_LO_X + axis]) * inv_cell, -top), top)
+        below = fmin(fmax((x - radius - params[P_LO_X + k]) * inv_cell, -top), top)
+        above = fmin(fmax((x + radius - params[P_LO_X + k]) * inv_cell, -top), top)
         first = to_int(floor(below))
         last = to_int(floor(above))
         periodic = int(PERIODIC_X)
@@ -115,13 +144,14 @@ def cell_span(x, radius, axis, params, iparams):
 
 
 @shared
-def slab_distance(x, cell, axis, full, params):
-    """Distance from coordinate x to the slab of (unwrapped) cell ``cell`` on an axis; 0 if inside or if the
-    axis is visited whole (``full``)."""
+def slab_distance(x, cell, axis, level, full, params):
+    """Distance from coordinate x to the slab of (unwrapped) cell ``cell`` on an axis of a level; 0 if inside
+    or if the axis is visited whole (``full``)."""
     distance = real(0.0)
     if full == 0:
-        edge = real(1.0) / params[P_INV_CELL_X + axis]
-        lower = params[P_LO_X + axis] + real(cell) * edge
+        k = 3 * level + axis
+        edge = real(1.0) / params[P_INV_CELL_X + k]
+        lower = params[P_LO_X + k] + real(cell) * edge
         if x < lower:
             distance = lower - x
         elif x > lower + edge:
@@ -130,65 +160,65 @@ def slab_distance(x, cell, axis, full, params):
 
 
 @shared
-def row_count(x_i, radius, params, iparams):
-    """Number of x-rows of cells (fixed y, z) within ``radius`` of x_i: the outer loop of every pass."""
-    span_y = cell_span(x_i[1], radius, 1, params, iparams)
-    span_z = cell_span(x_i[2], radius, 2, params, iparams)
+def row_count(x_i, radius, level, params, iparams):
+    """Number of x-rows of cells (fixed y, z) of a level within ``radius`` of x_i: the outer loop of a walk."""
+    span_y = cell_span(x_i[1], radius, 1, level, params, iparams)
+    span_z = cell_span(x_i[2], radius, 2, level, params, iparams)
     return (span_y[1] - span_y[0] + 1) * (span_z[1] - span_z[0] + 1)
 
 
 @loop
-def row_span(x_i, radius, row, part, cell_start, cell_end, params, iparams):
-    """Particles [begin, end) of one piece of x-row ``row`` that may lie within ``radius`` of x_i.
+def row_pieces(x_i, radius, level, row, cell_start, cell_end, params, iparams):
+    """Particles [p0, p1) and [p2, p3) of x-row ``row`` of a level that may lie within ``radius`` of x_i.
 
     Particles are sorted by cell, cells by (z, y, x), so the cells of an x-row that overlap the sphere are one
     contiguous range of particles: a pass reads a few long runs instead of 3^d short ones. A row whose (y, z)
     slab is farther than ``radius`` is skipped; the x-extent shrinks to the sphere's chord in that row. On a
-    periodic x axis a row wrapping around the box comes in two pieces (``part`` 0 and 1)."""
+    periodic x axis a row wrapping around the box comes in two pieces; otherwise the second is empty."""
     begin = int(0)
     end = int(0)
-    span_y = cell_span(x_i[1], radius, 1, params, iparams)
-    span_z = cell_span(x_i[2], radius, 2, params, iparams)
+    begin_wrapped = int(0)
+    end_wrapped = int(0)
+    span_y = cell_span(x_i[1], radius, 1, level, params, iparams)
+    span_z = cell_span(x_i[2], radius, 2, level, params, iparams)
     width_y = span_y[1] - span_y[0] + 1
     cell_y = span_y[0] + row % width_y
     cell_z = span_z[0] + row // width_y
-    ny = iparams[I_NCELL_X + 1]
-    nz = iparams[I_NCELL_X + 2]
+    ny = iparams[I_NCELL_X + 3 * level + 1]
+    nz = iparams[I_NCELL_X + 3 * level + 2]
     full_y = int(0)
     if width_y >= ny:
         full_y = 1
     full_z = int(0)
     if span_z[1] - span_z[0] + 1 >= nz:
         full_z = 1
-    dy = slab_distance(x_i[1], cell_y, 1, full_y, params)
-    dz = slab_distance(x_i[2], cell_z, 2, full_z, params)
+    dy = slab_distance(x_i[1], cell_y, 1, level, full_y, params)
+    dz = slab_distance(x_i[2], cell_z, 2, level, full_z, params)
     chord2 = radius * radius - dy * dy - dz * dz
     if chord2 >= real(0.0):
-        span_x = cell_span(x_i[0], sqrt(chord2), 0, params, iparams)
-        nx = iparams[I_NCELL_X]
+        span_x = cell_span(x_i[0], sqrt(chord2), 0, level, params, iparams)
+        nx = iparams[I_NCELL_X + 3 * level]
+        wrapped_y = (cell_y + ny) % ny
+        wrapped_z = (cell_z + nz) % nz
+        row_base = iparams[I_CELL_BASE + level] + (wrapped_z * ny + wrapped_y) * nx
         first = span_x[0]
         last = span_x[1]
-        if part == 0:
-            if first < 0:
-                first = first + nx
-                last = nx - 1
-            elif last > nx - 1:
-                last = nx - 1
-        else:
-            if first < 0:
-                first = 0
-            elif last > nx - 1:
-                first = 0
-                last = last - nx
-            else:
-                last = -1  # no second piece
-        if last >= first:
-            wrapped_y = (cell_y + ny) % ny
-            wrapped_z = (cell_z + nz) % nz
-            row_base = (wrapped_z * ny + wrapped_y) * nx
+        if first < 0:  # wraps below 0: [first + nx, nx - 1] and [0, last]
+            begin = cell_start[row_base + first + nx]
+            end = cell_end[row_base + nx - 1]
+            if last >= 0:
+                begin_wrapped = cell_start[row_base]
+                end_wrapped = cell_end[row_base + last]
+        elif last > nx - 1:  # wraps past nx - 1: [first, nx - 1] and [0, last - nx]
+            begin = cell_start[row_base + first]
+            end = cell_end[row_base + nx - 1]
+            if last - nx >= 0:
+                begin_wrapped = cell_start[row_base]
+                end_wrapped = cell_end[row_base + last - nx]
+        elif last >= first:
             begin = cell_start[row_base + first]
             end = cell_end[row_base + last]
-    return vec2i(begin, end)
+    return vec4i(begin, end, begin_wrapped, end_wrapped)
 
 
 @launch
@@ -197,9 +227,13 @@ def zero_cells(c, cell_count):
 
 
 @launch
-def cell_index(i, pos, cell_of, cell_count, params, iparams):
-    """Counting sort, step 1: each particle's cell and the number of particles per cell."""
-    c = cell_of_position(pos[i], params, iparams)
+def cell_index(i, pos, h, grid_level, cell_of, cell_count, params, iparams):
+    """Counting sort, step 1: each particle's level and cell, and the number of particles per cell."""
+    level = int(0)
+    if static(USE_GRID_LEVELS):
+        level = grid_level_of(h[i], params, iparams)
+        grid_level[i] = level
+    c = cell_of_position(pos[i], level, params, iparams)
     cell_of[i] = c
     atomic_inc(cell_count, c)
 
@@ -218,14 +252,21 @@ def scan_blocks(b, cell_count, cell_start, block_sum, iparams):
     block_sum[b] = running
 
 
-@launch
-def scan_block_sums(k, block_sum, iparams):
-    """Counting sort, step 2b (one thread): exclusive scan of the block totals."""
+@loop
+def exclusive_scan(block_sum, count):
+    """The exclusive prefix sum of the first ``count`` entries of an int array, in place; returns the total."""
     running = int(0)
-    for b in range(iparams[I_NSCAN_BLOCKS]):
+    for b in range(count):
         total = block_sum[b]
         block_sum[b] = running
         running += total
+    return running
+
+
+@launch
+def scan_block_sums(k, block_sum, iparams):
+    """Counting sort, step 2b (one thread): exclusive scan of the block totals."""
+    exclusive_scan(block_sum, iparams[I_NSCAN_BLOCKS])
 
 
 @launch
@@ -262,6 +303,13 @@ def sort_cells(c, cell_start, cell_end, order):
             else:
                 moving = 0
         order[m + 1] = key
+
+
+def reorder_one_source(name: str, kind: str) -> str:
+    """The loop body that reorders one array of a kind, written with the names of a field of that kind
+    (``name``, ``name_out``): it is launched with any array of the kind bound to them."""
+    return (f"def reorder_{kind}(k, order, {name}, {name}_out):\n"
+            f"    {name}_out[k] = {name}[order[k]]\n")
 
 
 def reorder_source(carried: list[str]) -> str:

@@ -1,6 +1,6 @@
 """The kick-drift-kick leapfrog (GADGET-2) and the per-particle viscosity switch, as shared loop bodies."""
 
-from .codegen import launch
+from .codegen import launch, loop
 
 # Non-dyadic float constants are named: the compilers bind module floats at float64 (a Warp literal is float32).
 H_GROWTH_LIMIT = 0.3  # the largest relative change of the predicted h in one step
@@ -25,16 +25,21 @@ def kick_drift(i, pos, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate
     thermal_pred[i] = cooled_thermal(thermal_half + thermal_rate[i] * half, rho_i, half, params)
 
 
-@launch
-def kick(i, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, params):
-    """Leapfrog (KDK): closing half kick with the new forces; the state is synchronised afterwards."""
-    half = params[P_HALF_DT]
+@loop
+def closing_kick(i, half, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, params):
+    """The closing half kick with the new forces over ``half``: v and the thermal variable are synchronised."""
     v_new = vel[i] + accel[i] * half
     vel[i] = v_new
     vel_pred[i] = v_new
     thermal_new = cooled_thermal(thermal[i] + thermal_rate[i] * half, rho[i], half, params)
     thermal[i] = thermal_new
     thermal_pred[i] = thermal_new
+
+
+@launch
+def kick(i, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, params):
+    """Leapfrog (KDK): closing half kick with the new forces; the state is synchronised afterwards."""
+    closing_kick(i, params[P_HALF_DT], vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, params)
 
 
 @launch

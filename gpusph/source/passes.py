@@ -7,7 +7,7 @@ per-particle end. The formulation's own part is bound by name (``end_density``, 
 ``add_pressure_heating``, ``thermal_rate_from_heating``: see ``gpusph.physics.formulations``).
 """
 
-from .codegen import launch, loop
+from .codegen import active, launch, loop
 
 # Non-dyadic float constants are named: the compilers bind module floats at float64 (a Warp literal is float32).
 H_EXPANSION = 1.26  # the h iteration's step up (2^(1/3)) while no upper bracket is known
@@ -91,6 +91,7 @@ def velocity_gradient_rows(i, h_i, rho_i, pos, vel_pred, mass, grad_vx, grad_vy,
     grad_vz[i] = corrected_gradient_row(rows_z, c_x, c_y, c_z, rho_i)
 
 
+@active
 @launch
 def density_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c_sound, force_factor, balsara,
                  grad_vx, grad_vy, grad_vz, status, cell_start, cell_end, params, iparams):
@@ -157,14 +158,16 @@ def density_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure,
 
 
 # ------------------------------------------------------------------------------------------------ force
+@active
 @launch
 def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c_sound, force_factor, balsara,
-               alpha_visc, grad_vx, grad_vy, grad_vz, accel, thermal_rate, dt_local, dt_thermal, div_v, cell_start,
-               cell_end, params, iparams):
+               alpha_visc, grad_vx, grad_vy, grad_vz, accel, thermal_rate, dt_local, dt_thermal, div_v, time_bin,
+               ngb_bin, ngb_bin_min, cell_start, cell_end, params, iparams):
     """Pass 2: the formulation's accelerations with the Monaghan (1997) signal-velocity viscosity, the thermal
     variable's rate and the Courant time step, over all j with r_ij < max(h_i, h_j). Every pair term is the
     same floating-point expression seen from i and from j, so the sum of m_i a_i vanishes to round-off. The
-    velocity divergence rho_i div v_i = -sum_j m_j w_ij dW_ij(h_i)/dr comes for free (it predicts h)."""
+    velocity divergence rho_i div v_i = -sum_j m_j w_ij dW_ij(h_i)/dr comes for free (it predicts h); with
+    individual time steps, so do the deepest and the shallowest bin among the neighbours (the limiter's)."""
     x_i = pos[i]
     v_i = vel_pred[i]
     h_i = h[i]
@@ -193,7 +196,9 @@ def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c
     search2 = search * search
     h_inv_i = real(1.0) / h_i
     gradient_norm_i = kernel_norm(h_inv_i) * h_inv_i  # dW/dr(r, h_i) = this * w'(r / h_i)
-    for j in neighbours(x_i, search):
+    deepest = int(0)
+    shallowest = int(TICK_BITS + 1)
+    for j in neighbours(x_i, fmax(h_i, LEVEL_REACH)):
         d = separation(x_i, pos[j], params)
         r2 = dot(d, d)
         h_j = real(0.0)
@@ -237,7 +242,13 @@ def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c
                                                  p_j / ((gamma - real(1.0)) * rho_j), p_i, p_j,
                                                  real(0.5) * (rho_i + rho_j), dw_mean)
             acc = acc - d * (m_j * pair * r_inv)
+            if static(USE_INDIVIDUAL_STEPS):
+                deepest = fmax(deepest, time_bin[j])
+                shallowest = fmin(shallowest, time_bin[j])
     accel[i] = acc
+    if static(USE_INDIVIDUAL_STEPS):
+        ngb_bin[i] = deepest
+        ngb_bin_min[i] = shallowest
     rate_i = thermal_rate_from_heating(heating, rho_i, gamma)
     thermal_rate[i] = rate_i
     dt_local[i] = real(2.0) * params[P_COURANT] * h_i / v_signal_max
@@ -256,8 +267,7 @@ def neighbour_count(i, pos, h, counts, cell_start, cell_end, params, iparams):
     n_density = int(0)
     n_force = int(0)
     n_candidates = int(0)
-    search = fmax(h_i, params[P_H_MAX])
-    for j in neighbours(x_i, search):
+    for j in neighbours(x_i, fmax(h_i, LEVEL_REACH)):
         d = separation(x_i, pos[j], params)
         r2 = dot(d, d)
         n_candidates += 1

@@ -13,10 +13,16 @@ FLOOR_MARGIN = 1.000001  # a particle within this factor of the energy floor cou
 
 
 @launch
-def reduce(b, pos, vel, mass, thermal, rho, h, dt_local, dt_thermal, status, partials, params, iparams):
+def reduce(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local, dt_thermal, status, time_bin,
+           tick_end, grid_level, partials, params, iparams):
     """Partial sums and extrema of one block of particles. Row b takes particles b, b + T, b + 2T, ... (T rows
     in all): neighbouring threads read neighbouring particles, so the reads are coalesced on a GPU, and the
-    order of every sum is still fixed."""
+    order of every sum is still fixed. With individual time steps the energies are those of the predicted
+    (current-time) velocity and thermal variable, the h iteration's loops are counted for the particles
+    active at this tick, and the clock's extrema are taken: the deepest bin, the longest time step, the
+    fastest drift and the ticks to the next step's end. With I_REDUCE_SCOPE = 1 only what the force pass waits
+    for after a density pass is taken (the h iteration's status, the extrema of h); the other slots are
+    stale."""
     stride = iparams[I_REDUCE_ROWS]
     count = (iparams[I_N] - b + stride - 1) // stride
     gamma = params[P_GAMMA]
@@ -25,6 +31,8 @@ def reduce(b, pos, vel, mass, thermal, rho, h, dt_local, dt_thermal, status, par
     momentum = vec3(real(0.0), real(0.0), real(0.0))
     mass_sum = real(0.0)
     h_max = real(0.0)
+    h_min = real(FAR)
+    reach = real(0.0)
     dt_min = real(FAR)
     dt_thermal_min = real(FAR)
     too_small = real(0.0)
@@ -32,24 +40,23 @@ def reduce(b, pos, vel, mass, thermal, rho, h, dt_local, dt_thermal, status, par
     bad_pressure = real(0.0)
     on_floor = real(0.0)
     h_loops = real(0.0)
+    bin_max = real(0.0)
+    dt_max = real(0.0)
+    speed_max = real(0.0)
+    tick_gap = real(FAR)
     lower = pos[b]
     upper = pos[b]
+    everything = iparams[I_REDUCE_SCOPE] == 0
     for t in range(count):
         k = b + t * stride
-        m_k = mass[k]
-        v_k = vel[k]
-        e_kin += real(0.5) * m_k * dot(v_k, v_k)
-        u_k = internal_energy_from_thermal(thermal[k], rho[k], gamma)
-        e_int += m_k * u_k
-        if static(USE_ENERGY_FLOOR):
-            if u_k <= params[P_ENERGY_FLOOR] * real(FLOOR_MARGIN):
-                on_floor += real(1.0)
-        momentum = momentum + v_k * m_k
-        mass_sum += m_k
-        h_max = fmax(h_max, h[k])
-        dt_min = fmin(dt_min, dt_local[k])
-        if static(USE_THERMAL_TIMESTEP):
-            dt_thermal_min = fmin(dt_thermal_min, dt_thermal[k])
+        h_k = h[k]
+        h_max = fmax(h_max, h_k)
+        h_min = fmin(h_min, h_k)
+        scaled = real(h_k)
+        if static(USE_GRID_LEVELS):
+            for level in range(grid_level[k]):
+                scaled = scaled + scaled
+        reach = fmax(reach, scaled)  # h * 2^level: each level's largest h is at most reach / 2^level
         state = status[k] % STATUS_ITERATION
         if state == STATUS_GRID_TOO_SMALL:
             too_small += real(1.0)
@@ -57,10 +64,41 @@ def reduce(b, pos, vel, mass, thermal, rho, h, dt_local, dt_thermal, status, par
             not_converged += real(1.0)
         if state == STATUS_BAD_PRESSURE:
             bad_pressure += real(1.0)
-        h_loops += real(status[k] // STATUS_ITERATION)
-        x_k = pos[k]
-        lower = vec3(fmin(lower[0], x_k[0]), fmin(lower[1], x_k[1]), fmin(lower[2], x_k[2]))
-        upper = vec3(fmax(upper[0], x_k[0]), fmax(upper[1], x_k[1]), fmax(upper[2], x_k[2]))
+        if static(USE_INDIVIDUAL_STEPS):
+            if tick_end[k] == iparams[I_TICK]:
+                h_loops += real(status[k] // STATUS_ITERATION)
+        else:
+            h_loops += real(status[k] // STATUS_ITERATION)
+        if everything:
+            m_k = mass[k]
+            v_k = vel[k]
+            thermal_k = thermal[k]
+            if static(USE_INDIVIDUAL_STEPS):
+                v_k = vel_pred[k]
+                thermal_k = thermal_pred[k]
+            e_kin += real(0.5) * m_k * dot(v_k, v_k)
+            u_k = internal_energy_from_thermal(thermal_k, rho[k], gamma)
+            e_int += m_k * u_k
+            if static(USE_ENERGY_FLOOR):
+                if u_k <= params[P_ENERGY_FLOOR] * real(FLOOR_MARGIN):
+                    on_floor += real(1.0)
+            momentum = momentum + v_k * m_k
+            mass_sum += m_k
+            dt_min = fmin(dt_min, dt_local[k])
+            if static(USE_THERMAL_TIMESTEP):
+                dt_thermal_min = fmin(dt_thermal_min, dt_thermal[k])
+            if static(USE_INDIVIDUAL_STEPS):
+                dt_k = dt_local[k]
+                if static(USE_THERMAL_TIMESTEP):
+                    dt_k = fmin(dt_k, dt_thermal[k])
+                dt_max = fmax(dt_max, dt_k)
+                bin_max = fmax(bin_max, real(time_bin[k]))
+                drift_velocity = vel[k]
+                speed_max = fmax(speed_max, sqrt(dot(drift_velocity, drift_velocity)))
+                tick_gap = fmin(tick_gap, real(tick_end[k] - iparams[I_TICK]))
+            x_k = pos[k]
+            lower = vec3(fmin(lower[0], x_k[0]), fmin(lower[1], x_k[1]), fmin(lower[2], x_k[2]))
+            upper = vec3(fmax(upper[0], x_k[0]), fmax(upper[1], x_k[1]), fmax(upper[2], x_k[2]))
     base = b * N_REDUCED
     partials[base + R_E_KIN] = e_kin
     partials[base + R_E_INT] = e_int
@@ -69,6 +107,8 @@ def reduce(b, pos, vel, mass, thermal, rho, h, dt_local, dt_thermal, status, par
     partials[base + R_P + 2] = momentum[2]
     partials[base + R_MASS] = mass_sum
     partials[base + R_H_MAX] = h_max
+    partials[base + R_H_MIN] = h_min
+    partials[base + R_LEVEL_REACH] = reach
     partials[base + R_DT_MIN] = dt_min
     partials[base + R_GRID_TOO_SMALL] = too_small
     partials[base + R_NOT_CONVERGED] = not_converged
@@ -82,6 +122,10 @@ def reduce(b, pos, vel, mass, thermal, rho, h, dt_local, dt_thermal, status, par
     partials[base + R_BAD_PRESSURE] = bad_pressure
     partials[base + R_DT_THERMAL_MIN] = dt_thermal_min
     partials[base + R_ON_FLOOR] = on_floor
+    partials[base + R_BIN_MAX] = bin_max
+    partials[base + R_DT_MAX] = dt_max
+    partials[base + R_SPEED_MAX] = speed_max
+    partials[base + R_TICK_GAP] = tick_gap
 
 
 @launch

@@ -8,6 +8,8 @@ module defines
     DESCRIPTION         what it is, with its paper (written to every snapshot's /Parameters)
     end_density(...)    the end of the density pass: rho_i, f_i, P_i, c_i and the force factor of particle i,
                         returning (P_i, c_i) (most take ``common.mass_density_end``)
+    predict_state(i, rho_i, ...)        an inactive particle's P_i, c_i and force factor at its drifted density
+                                        (individual time steps; most take ``common.mass_density_predict``)
     mean_kernel_gradient(r, h_i, h_j, dw_i, dw_j)   dW_bar/dr of the symmetrised kernel
     pressure_pair(i, j, ...)            the pressure part of the pair coefficient: a_i += -m_j pair r_ij / r,
                                         symmetric in i and j (momentum is conserved to round-off)
@@ -27,7 +29,7 @@ import types
 NAMES = ("entropy", "energy", "energy-hbar", "energy-wbar", "energy-asymmetric", "entropy-wbar", "geometric",
          "pressure-entropy")
 THERMAL_VARIABLES = ("entropy", "energy")
-INTERFACE = ("NAME", "THERMAL", "DESCRIPTION", "end_density", "mean_kernel_gradient", "pressure_pair",
+INTERFACE = ("NAME", "THERMAL", "DESCRIPTION", "end_density", "predict_state", "mean_kernel_gradient", "pressure_pair",
              "add_pressure_heating", "pressure_from_thermal", "internal_energy_from_thermal",
              "thermal_from_internal_energy", "thermal_rate_from_heating")
 

@@ -20,6 +20,19 @@ def mass_density_end(i, h_i, rho_i, drho_dh, pos, mass, thermal_pred, rho, grad_
     return vec3(p_i, c_i, real(0.0))
 
 
+@loop
+def mass_density_predict(i, rho_i, thermal_pred, grad_h, rho, pressure, c_sound, force_factor, params):
+    """An inactive particle's state drifted to the current time (individual time steps): the density
+    ``rho_i`` predicted from div v, P_i from the predicted thermal variable, c_i and the force factor, with
+    f_i kept from its last density pass (as SWIFT's ``hydro_predict_extra``)."""
+    gamma = params[P_GAMMA]
+    p_i = pressure_from_thermal(thermal_pred[i], rho_i, gamma)
+    rho[i] = rho_i
+    pressure[i] = p_i
+    c_sound[i] = sound_speed(p_i, rho_i, gamma)
+    force_factor[i] = particle_force_factor(grad_h[i], p_i, rho_i)
+
+
 # ---- what particle i brings to every pair's pressure term
 @shared
 def grad_h_force_factor(grad_h, pressure, rho):

@@ -10,6 +10,7 @@ from ..eos import energy_unchanged as thermal_from_internal_energy
 from ..eos import energy_unchanged as thermal_rate_from_heating
 from ..eos import pressure_from_energy as pressure_from_thermal
 from .common import mass_density_end as end_density
+from .common import mass_density_predict as predict_state
 from .common import grad_h_force_factor as particle_force_factor
 from .common import grad_h_pressure_pair as pressure_pair
 from .common import kernel_average_gradient as mean_kernel_gradient

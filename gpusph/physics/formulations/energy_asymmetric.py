@@ -13,6 +13,7 @@ from .common import classic_force_factor as particle_force_factor
 from .common import classic_pressure_pair as pressure_pair
 from .common import kernel_average_gradient as mean_kernel_gradient
 from .common import mass_density_end as end_density
+from .common import mass_density_predict as predict_state
 
 NAME = "energy-asymmetric"
 THERMAL = "energy"

@@ -13,6 +13,7 @@ from ..eos import pressure_from_energy as pressure_from_thermal
 from .common import classic_force_factor as particle_force_factor
 from .common import classic_pressure_pair as pressure_pair
 from .common import mass_density_end as end_density
+from .common import mass_density_predict as predict_state
 
 NAME = "energy-hbar"
 THERMAL = "energy"

@@ -76,3 +76,15 @@ def pressure_pair(i, j, factor_i, factor_j, dw_i, dw_j, dw_mean, mass, thermal_p
     g_ij = real(1.0) - grad_h[i] * m_j / weight_j
     g_ji = real(1.0) - grad_h[j] * m_i / weight_i
     return weight_i * weight_j / (m_i * m_j) * (factor_i * g_ij * dw_i + factor_j * g_ji * dw_j)
+
+
+@loop
+def predict_state(i, rho_i, thermal_pred, grad_h, rho, pressure, c_sound, force_factor, params):
+    """An inactive particle drifted to the current time: rho~_i = y_i / A_i^(1/gamma) predicted from div v,
+    P_i = A_i rho~_i^gamma = y_i^gamma, c_i, y_i^(gamma-2); the correction q_i kept."""
+    gamma = params[P_GAMMA]
+    p_i = pressure_from_thermal(thermal_pred[i], rho_i, gamma)
+    rho[i] = rho_i
+    pressure[i] = p_i
+    c_sound[i] = sound_speed(p_i, rho_i, gamma)
+    force_factor[i] = pow(p_i, (gamma - real(2.0)) / gamma)

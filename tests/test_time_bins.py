@@ -1,0 +1,139 @@
+"""Individual time steps on power-of-two bins with the time-step limiter (``--set time_steps=individual``).
+
+The physics: one shared bin is the global leapfrog step; the limiter keeps neighbours' bins within its factor
+after every sub-step, and without it the blast wave runs into sleeping particles and energy is not conserved;
+runs are reproducible and the two frameworks agree.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from gpusph import Simulation
+from gpusph.errors import UserError
+from gpusph.io.diagnostics import read_diagnostics
+from gpusph.run import build_scene, run_scene
+from gpusph.simulation import Parameters
+
+from helpers import by_id
+
+
+def _simulation(scene, dim, n, target, settings=(), precision="f64"):
+    setup, _, _, _ = build_scene(scene, dim, n, list(settings))
+    backend, device = target
+    return Simulation(setup.particles, setup.domain, setup.parameters, backend=backend, device=device,
+                      precision=precision), setup
+
+
+def test_one_shared_bin_is_the_global_step(target):
+    """max_time_bins = 0 puts every particle in bin 0 with the global step's dt: the run equals the global
+    step to round-off (the kicks are the same sums, grouped at the step's end instead of its start)."""
+    results = {}
+    for mode in ("global", "individual"):
+        sim, _ = _simulation("sod", 1, 320, target, [f"time_steps={mode}", "max_time_bins=0"])
+        rows = []
+        sim.run(0.03, on_step=rows.append)
+        results[mode] = (by_id(sim.particles()), rows, sim)
+    (a, rows_a, sim_a), (b, rows_b, sim_b) = results["global"], results["individual"]
+    assert sim_a.step_count == sim_b.step_count > 10
+    assert [r.dt for r in rows_a] == pytest.approx([r.dt for r in rows_b], rel=1e-12)
+    assert all(r.active == sim_b.n for r in rows_b) and sim_b.updates == sim_b.n * sim_b.step_count
+    for name, tolerance in (("pos", 1e-11), ("vel", 1e-10), ("rho", 1e-10), ("entropy", 1e-10), ("h", 1e-11)):
+        scale = max(np.max(np.abs(a[name])), 1e-30)
+        assert np.max(np.abs(a[name] - b[name])) <= tolerance * scale, name
+
+
+def _periodic_pairs_too_far_apart(data, size, limit):
+    """Neighbour pairs (r_ij < max(h_i, h_j)) whose bins differ by more than ``limit``."""
+    pos, h, bins = data["pos"], data["h"], data["time_bin"]
+    d = pos[:, None, :] - pos[None, :, :]
+    for axis, length in enumerate(size):
+        if length > 0:
+            d[..., axis] -= length * np.round(d[..., axis] / length)
+    r = np.sqrt(np.sum(d * d, axis=-1))
+    neighbours = (r < np.maximum(h[:, None], h[None, :])) & ~np.eye(len(h), dtype=bool)
+    return int(np.sum(neighbours & (np.abs(bins[:, None] - bins[None, :]) > limit)))
+
+
+@pytest.mark.parametrize("factor", [4, 0])
+def test_the_limiter_keeps_neighbours_bins_close(target, factor):
+    """After every sub-step no particle's bin is more than log2(factor) from a neighbour's (factor 4: 2 bins);
+    without the limiter the blast's hot centre sits next to particles many bins longer."""
+    sim, setup = _simulation("sedov", 2, 32, target, ["time_steps=individual", f"limiter_factor={factor}"])
+    size = setup.domain.size
+    worst, spread = [], []
+
+    def check(_diag):
+        data = sim.particles()
+        worst.append(_periodic_pairs_too_far_apart(data, size, 2))
+        spread.append(int(data["time_bin"].max() - data["time_bin"].min()))
+
+    sim.run(0.01, on_step=check)
+    assert len(worst) > 20 and max(spread) >= 4  # the bins do spread: the check is not vacuous
+    if factor == 4:
+        assert max(worst) == 0
+    else:
+        assert max(worst) > 0
+
+
+def test_the_limiter_conserves_energy_in_a_blast(target):
+    """Sedov 3D: with the limiter energy is conserved about as well as with the global step, and the
+    particles are updated far fewer times; without it the shock runs into sleeping particles."""
+    summaries = {}
+    for label, settings in (("global", ["time_steps=global"]),
+                            ("limiter", ["time_steps=individual"]),
+                            ("none", ["time_steps=individual", "limiter_factor=0"])):
+        summaries[label] = run_scene("sedov", 3, 16, backend=target[0], device=target[1], settings=settings,
+                                     progress=False).summary
+    g, lim, none = summaries["global"], summaries["limiter"], summaries["none"]
+    assert abs(lim["energy_error"]) < 3e-3 and abs(g["energy_error"]) < 1e-3
+    assert abs(none["energy_error"]) > 5 * abs(lim["energy_error"])
+    assert lim["updates_per_particle"] < 0.35 * g["updates_per_particle"]
+    assert abs(lim["metrics"]["shock_radius_error"]) < 0.06
+    assert abs(lim["metrics"]["shock_radius_error"] - g["metrics"]["shock_radius_error"]) < 0.01
+
+
+def test_individual_steps_are_reproducible_and_the_frameworks_agree(cpu_backend):
+    """Two runs are bit-identical; Warp and Taichi take the same sub-steps with the same active counts and
+    agree to round-off."""
+    def run(backend):
+        sim, _ = _simulation("sedov", 2, 32, (backend, "cpu"), ["time_steps=individual"])
+        rows = []
+        sim.run(0.01, on_step=rows.append)
+        return by_id(sim.particles()), [r.active for r in rows]
+
+    first, active = run(cpu_backend)
+    again, active_again = run(cpu_backend)
+    assert active == active_again and min(active) < len(first["ids"])
+    for name in ("pos", "vel", "rho", "entropy", "time_bin"):
+        assert np.array_equal(first[name], again[name]), name
+    other, active_other = run("taichi" if cpu_backend == "warp" else "warp")
+    assert active == active_other
+    assert np.array_equal(first["time_bin"], other["time_bin"])
+    for name in ("pos", "vel", "rho", "entropy"):
+        assert np.allclose(first[name], other[name], rtol=1e-9, atol=1e-12), name
+
+
+def test_diagnostics_count_the_active_particles(tmp_path):
+    summary = run_scene("sedov", 2, 32, backend="warp", t_end=0.005, out=str(tmp_path / "run"),
+                        settings=["time_steps=individual"], progress=False).summary
+    columns = read_diagnostics(str(tmp_path / "run" / "diagnostics.csv"))
+    n = summary["n_particles"]
+    assert columns["active"][0] == n and 0 < min(columns["active"]) < n
+    assert summary["particle_updates"] == sum(columns["active"][1:])
+    assert summary["updates_per_particle"] == pytest.approx(summary["particle_updates"] / n)
+
+
+@pytest.mark.parametrize("key, value", [("limiter_factor", 3), ("time_steps", "adaptive"), ("max_time_bins", 21)])
+def test_bad_time_step_settings(key, value):
+    with pytest.raises(UserError):
+        Parameters(**{key: value}).check()
+
+
+def test_global_step_api_refuses_individual_steps():
+    sim, _ = _simulation("sod", 1, 64, ("warp", "cpu"), ["time_steps=individual"])
+    with pytest.raises(UserError):
+        sim.step(1e-4)
+    sim.run(0.002)
+    assert math.isclose(sim.time, 0.002)
