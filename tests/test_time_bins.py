@@ -94,6 +94,24 @@ def test_the_limiter_conserves_energy_in_a_blast(target):
     assert abs(lim["metrics"]["shock_radius_error"] - g["metrics"]["shock_radius_error"]) < 0.01
 
 
+@pytest.mark.parametrize("formulation", ["entropy", "energy-hbar"])
+def test_inactive_particles_are_predicted_where_a_density_pass_puts_them(target, formulation):
+    """Mid-interval, a particle whose step began earlier carries the density, pressure, sound speed and force
+    factor its drift predicted (``predict_state``): a density pass at that moment gives them to a few 1e-3 (99th
+    percentile on this 2D blast, measured: rho, P, c <= 1.3e-3, the force factor, whose f_i is kept, 3.0e-3)."""
+    sim, _ = _simulation("sedov", 2, 32, target, ["time_steps=individual", f"formulation={formulation}"])
+    sim.run(0.02, max_steps=25)
+    fields = ("rho", "pressure", "c_sound", "force_factor")
+    predicted = {name: sim.backend.to_numpy(sim.arrays[name]).astype(float) for name in fields}
+    drifted = sim.backend.to_numpy(sim.arrays["tick_begin"]) < sim.tick
+    sim.launches("density_pass", sim.n)  # every particle's density pass, now
+    assert drifted.sum() > 500 and not sim.synchronised
+    for name in fields:
+        exact = sim.backend.to_numpy(sim.arrays[name]).astype(float)
+        error = np.abs(predicted[name] - exact)[drifted] / np.abs(exact[drifted])
+        assert np.percentile(error, 99) < 5e-3 and error.max() < 3e-2, name
+
+
 def test_individual_steps_are_reproducible_and_the_frameworks_agree(cpu_backend):
     """Two runs are bit-identical; Warp and Taichi take the same sub-steps with the same active counts and
     agree to round-off."""

@@ -9,6 +9,10 @@ Lagrangian with y_i = sum_j x_j W_ij(h_i), x_j = m_j A_j^(1/gamma) (Hopkins 2013
 (derived with the mass-density constraint on h; it reduces to Springel & Hernquist for equal A). A is the
 thermal variable and P_i = y_i^gamma. The arrays then hold: ``rho`` y_i / A_i^(1/gamma), ``grad_h`` the
 correction q_i, ``force_factor`` y_i^(gamma - 2).
+
+With individual time steps an inactive particle's y_i is predicted along the flow as its density is; next to
+a large entropy contrast y_i is dominated by a hot neighbour's A_j^(1/gamma) W_ij, which that misses (on a 2D
+Sedov blast a few particles' predicted P_i are off by tens of percent): run it with the global step there.
 """
 
 from ...source.codegen import loop
@@ -80,11 +84,14 @@ def pressure_pair(i, j, factor_i, factor_j, dw_i, dw_j, dw_mean, mass, thermal_p
 
 @loop
 def predict_state(i, rho_i, thermal_pred, grad_h, rho, pressure, c_sound, force_factor, params):
-    """An inactive particle drifted to the current time: rho~_i = y_i / A_i^(1/gamma) predicted from div v,
-    P_i = A_i rho~_i^gamma = y_i^gamma, c_i, y_i^(gamma-2); the correction q_i kept."""
+    """An inactive particle drifted to the current time: y_i predicted along the flow as the density is
+    (``rho_i`` / rho_i before: y_i = P_i^(1/gamma) is a weighted density), P_i = y_i^gamma, whatever its own A
+    did since (it enters only through rho~_i = y_i / A_i^(1/gamma)), c_i and y_i^(gamma-2); q_i kept."""
     gamma = params[P_GAMMA]
-    p_i = pressure_from_thermal(thermal_pred[i], rho_i, gamma)
-    rho[i] = rho_i
+    y_i = pow(pressure[i], real(1.0) / gamma) * (rho_i / rho[i])
+    rho_tilde = y_i / pow(thermal_pred[i], real(1.0) / gamma)
+    p_i = pow(y_i, gamma)
+    rho[i] = rho_tilde
     pressure[i] = p_i
-    c_sound[i] = sound_speed(p_i, rho_i, gamma)
-    force_factor[i] = pow(p_i, (gamma - real(2.0)) / gamma)
+    c_sound[i] = sound_speed(p_i, rho_tilde, gamma)
+    force_factor[i] = pow(y_i, gamma - real(2.0))
