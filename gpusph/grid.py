@@ -2,7 +2,7 @@
 
 Cells are a fraction 1/K of the largest smoothing length (K = ``cells_per_h``, default 2), of each level of the
 hierarchy where there are several (``grid_levels``: one grid per octave of h, see ``source.grid_loops``). A pass
-walks, for each particle, only the x-rows of cells that its search sphere touches (see ``row_pieces``), so
+walks, for each particle, only the x-rows of cells that its search sphere touches (see ``row_span``), so
 smaller cells waste fewer candidates; any radius up to half a periodic box is served, on open axes any radius.
 Open axes span the particles' bounding box; the cell count of a level is capped (larger cells past the cap).
 """

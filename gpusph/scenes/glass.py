@@ -35,7 +35,8 @@ def relax_glass(dim: int, per_side: int, seed: int = 0, steps: int = 300, dampin
                     tuple(a < dim for a in range(3)))
     particles = Particles(pos=pos, vel=np.zeros_like(pos), mass=np.full(n, 1.0 / n), entropy=np.ones(n),
                           h=np.full(n, 2.5 / per_side))
-    sim = Simulation(particles, domain, Parameters(gamma=5.0 / 3.0, courant=0.2), backend=backend)
+    # the single grid (grid_levels=1): the relaxation's bits, and so every glass, stay those of earlier versions
+    sim = Simulation(particles, domain, Parameters(gamma=5.0 / 3.0, courant=0.2, grid_levels=1), backend=backend)
     for _ in range(steps):
         sim.step(sim.last.dt_next)
         sim.scale_velocities(1.0 - damping)

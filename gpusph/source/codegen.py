@@ -5,7 +5,7 @@ once with a small vocabulary of names that each compiler binds to its own primit
 
     real(x)          the floating-point type of the run (float32 or float64): every literal is ``real(0.5)``
     to_int(x)        cast to a 32-bit integer (truncation)
-    vec3(x, y, z)    a 3-vector of ``real``;  vec2i(a, b), vec4i(a, b, c, d) two or four ints
+    vec3(x, y, z)    a 3-vector of ``real``;  vec2i(a, b) a pair of ints
     sqrt, pow, exp, floor, fabs, fmin, fmax, dot, cross
     static(c)        compile-time branch elimination (``wp.static`` / ``ti.static``)
     atomic_inc(a, k) returns a[k] and adds 1 to it (only the grid's counting sort uses it)
@@ -30,7 +30,7 @@ The neighbour walk is written once, as a marker::
     for j in neighbours(x_i, radius):
         ...
 
-which :func:`expand_walks` turns into the hash-grid walk (``row_count`` / ``row_pieces`` of
+which :func:`expand_walks` turns into the hash-grid walk (``row_count`` / ``row_span`` of
 ``gpusph.source.grid_loops``: on every level of the grid, the x-rows of cells the sphere cuts, each row one
 contiguous run of particles; the name ``LEVEL_REACH`` in the radius is the walked level's largest h)
 for the device compilers, and into a brute-force loop over all particles for the NumPy binding. The function
@@ -51,7 +51,7 @@ from typing import Callable, Iterable, Sequence
 from .fields import FIELDS
 
 # the names every compiler binds (checked when a backend compiles)
-VOCABULARY = ("real", "to_int", "vec3", "vec2i", "vec4i", "sqrt", "pow", "exp", "floor", "fabs", "fmin", "fmax", "dot",
+VOCABULARY = ("real", "to_int", "vec3", "vec2i", "sqrt", "pow", "exp", "floor", "fabs", "fmin", "fmax", "dot",
               "cross", "static", "atomic_inc", "atomic_max")
 
 FORMULA = "formula"
@@ -162,26 +162,20 @@ def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list,
     r = ast.unparse(_LevelReach(level if levels else "0").visit(radius))
     if skin:
         r = f"({r}) + params[P_WALK_SKIN]"
-    first, last = f"walk_first_{tag}", f"walk_last_{tag}"
     rows = (
         f"for {row} in range(row_count({c}, {reach}, {level}, params, iparams)):\n"
-        f"    {span} = row_pieces({c}, {reach}, {level}, {row}, cell_start, cell_end, params, iparams)\n"
         f"    for {part} in range(2):\n"
-        f"        {first} = {span}[0]\n"
-        f"        {last} = {span}[1]\n"
-        f"        if {part} == 1:\n"
-        f"            {first} = {span}[2]\n"
-        f"            {last} = {span}[3]\n"
-        f"        for {ast.unparse(target)} in range({first}, {last}):\n"
+        f"        {span} = row_span({c}, {reach}, {level}, {row}, {part}, cell_start, cell_end, params, iparams)\n"
+        f"        for {ast.unparse(target)} in range({span}[0], {span}[1]):\n"
         f"            pass\n"
     )
-    if not levels:  # the single grid sized by the largest h
+    if not levels:  # the single grid: the walk as it was before the hierarchy, bit for bit
         nest = ast.parse(rows.replace(reach, r).replace(level, "0")).body[0]
-        nest.body[1].body[3].body = body
+        nest.body[0].body[1].body = body
         return nest
     template = f"for {level} in range(iparams[I_LEVELS]):\n    {reach} = {r}\n" + textwrap.indent(rows, "    ")
     nest = ast.parse(template).body[0]
-    nest.body[1].body[1].body[3].body = body
+    nest.body[1].body[0].body[1].body = body
     return nest
 
 

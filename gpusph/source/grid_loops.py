@@ -6,7 +6,7 @@ cells sized by its own largest h, their cells numbered one after the other (I_CE
 level: the density pass with the particle's own h, the force pass with max(h_i, the level's largest h), so
 r < max(h_i, h_j) is still found while a small-h particle no longer searches the largest h of the box.
 With one level (an h range under a factor 2, or ``grid_levels = 1``) it is the single grid sized by the
-largest h. Particles are sorted by cell, cells by (level, z, y, x). ``row_count`` and ``row_pieces`` are the neighbour walk's
+largest h. Particles are sorted by cell, cells by (level, z, y, x). ``row_count`` and ``row_span`` are the neighbour walk's
 logic: a walk (``for j in neighbours(x_i, radius):``, expanded by ``gpusph.source.codegen``) visits the x-rows of
 cells its sphere cuts, each row one contiguous run of particles shortened to the sphere's chord. Atomics are
 used only to count particles per cell; each cell's particles are then sorted by their previous index, so the
@@ -168,17 +168,15 @@ def row_count(x_i, radius, level, params, iparams):
 
 
 @loop
-def row_pieces(x_i, radius, level, row, cell_start, cell_end, params, iparams):
-    """Particles [p0, p1) and [p2, p3) of x-row ``row`` of a level that may lie within ``radius`` of x_i.
+def row_span(x_i, radius, level, row, part, cell_start, cell_end, params, iparams):
+    """Particles [begin, end) of one piece of x-row ``row`` of a level that may lie within ``radius`` of x_i.
 
     Particles are sorted by cell, cells by (z, y, x), so the cells of an x-row that overlap the sphere are one
     contiguous range of particles: a pass reads a few long runs instead of 3^d short ones. A row whose (y, z)
     slab is farther than ``radius`` is skipped; the x-extent shrinks to the sphere's chord in that row. On a
-    periodic x axis a row wrapping around the box comes in two pieces; otherwise the second is empty."""
+    periodic x axis a row wrapping around the box comes in two pieces (``part`` 0 and 1)."""
     begin = int(0)
     end = int(0)
-    begin_wrapped = int(0)
-    end_wrapped = int(0)
     span_y = cell_span(x_i[1], radius, 1, level, params, iparams)
     span_z = cell_span(x_i[2], radius, 2, level, params, iparams)
     width_y = span_y[1] - span_y[0] + 1
@@ -198,27 +196,29 @@ def row_pieces(x_i, radius, level, row, cell_start, cell_end, params, iparams):
     if chord2 >= real(0.0):
         span_x = cell_span(x_i[0], sqrt(chord2), 0, level, params, iparams)
         nx = iparams[I_NCELL_X + 3 * level]
-        wrapped_y = (cell_y + ny) % ny
-        wrapped_z = (cell_z + nz) % nz
-        row_base = iparams[I_CELL_BASE + level] + (wrapped_z * ny + wrapped_y) * nx
         first = span_x[0]
         last = span_x[1]
-        if first < 0:  # wraps below 0: [first + nx, nx - 1] and [0, last]
-            begin = cell_start[row_base + first + nx]
-            end = cell_end[row_base + nx - 1]
-            if last >= 0:
-                begin_wrapped = cell_start[row_base]
-                end_wrapped = cell_end[row_base + last]
-        elif last > nx - 1:  # wraps past nx - 1: [first, nx - 1] and [0, last - nx]
-            begin = cell_start[row_base + first]
-            end = cell_end[row_base + nx - 1]
-            if last - nx >= 0:
-                begin_wrapped = cell_start[row_base]
-                end_wrapped = cell_end[row_base + last - nx]
-        elif last >= first:
+        if part == 0:
+            if first < 0:
+                first = first + nx
+                last = nx - 1
+            elif last > nx - 1:
+                last = nx - 1
+        else:
+            if first < 0:
+                first = 0
+            elif last > nx - 1:
+                first = 0
+                last = last - nx
+            else:
+                last = -1  # no second piece
+        if last >= first:
+            wrapped_y = (cell_y + ny) % ny
+            wrapped_z = (cell_z + nz) % nz
+            row_base = iparams[I_CELL_BASE + level] + (wrapped_z * ny + wrapped_y) * nx
             begin = cell_start[row_base + first]
             end = cell_end[row_base + last]
-    return vec4i(begin, end, begin_wrapped, end_wrapped)
+    return vec2i(begin, end)
 
 
 @launch
