@@ -493,8 +493,8 @@ class Simulation:
 
     def open_interval(self, stop: float) -> None:
         """At a synchronisation point: the interval Delta (the stop split into equal intervals no longer than
-        the shortest time step times the largest power of two, at most 2^max_time_bins, below the longest), then every particle's bin and
-        opening kick, and the limiter's wake-up."""
+        the shortest time step times the largest power of two, at most 2^max_time_bins, below the longest),
+        then every particle's bin and opening kick, and the limiter's wake-up."""
         dt_min, dt_max = self.last.dt_next, self.reduced["dt_max"]
         if not (dt_min > 0 and math.isfinite(dt_min) and dt_max >= dt_min):
             raise SimulationError(f"invalid time step {dt_min} at t = {self.time}")

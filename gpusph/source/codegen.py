@@ -238,8 +238,8 @@ def kernel_source(item: Callable, kinds: dict[str, str], annotation: Callable[[s
                   call_indent: str, name: str | None = None, over: str | None = None) -> str:
     """Source of the kernel that runs ``item(i, *arrays)`` for every i: its arrays are the item's own
     arguments after the index, their kinds from ``kinds`` (the field table); ``head`` opens the parallel loop
-    over the thread index named ``{i}`` (it may use ``n``). With ``over`` (an index array's name) the loop runs over k and
-    ``i = over[k]``: the kernel takes that array first."""
+    over the thread index named ``{i}`` (it may use ``n``). With ``over`` (an index array's name) the loop runs
+    over k and ``i = over[k]``: the kernel takes that array first."""
     arrays = argument_names(item)[1:]
     params = ", ".join(f"{arg}: {annotation(kinds[arg])}" for arg in ((over,) if over else ()) + arrays)
     index = f"{over}[k]" if over else "i"

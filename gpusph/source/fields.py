@@ -208,7 +208,8 @@ SUM, MAX, MIN = "sum", "max", "min"
 REDUCED = (
     ("e_kin", 1, SUM), ("e_int", 1, SUM), ("p", 3, SUM), ("mass", 1, SUM), ("grid_too_small", 1, SUM),
     ("not_converged", 1, SUM), ("h_loops", 1, SUM), ("bad_pressure", 1, SUM), ("on_floor", 1, SUM),
-    ("h_max", 1, MAX), ("level_reach", 1, MAX), ("x_max", 3, MAX), ("bin_max", 1, MAX), ("dt_max", 1, MAX), ("speed_max", 1, MAX),
+    ("h_max", 1, MAX), ("level_reach", 1, MAX), ("x_max", 3, MAX), ("bin_max", 1, MAX), ("dt_max", 1, MAX),
+    ("speed_max", 1, MAX),
     ("dt_min", 1, MIN), ("x_min", 3, MIN), ("dt_thermal_min", 1, MIN), ("tick_gap", 1, MIN), ("h_min", 1, MIN),
 )
 FAR = 1.0e30  # neutral element of a minimum
