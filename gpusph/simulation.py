@@ -131,6 +131,11 @@ class Parameters:
         """The weighted neighbour number N_ngb = V_d h^d rho / m: the given one, else the kernel's default."""
         return self.n_neighbours or kernels.default_neighbours(self.kernel, dim)
 
+    def grid_levels_in(self, dim: int) -> int:
+        """The grid hierarchy's levels at most in ``dim`` dimensions: one in 1D, where a walk over a grid sized
+        by the largest h wastes little (measured: Sod 1D on Warp runs 40% slower with 4 levels)."""
+        return 1 if dim == 1 else self.grid_levels
+
     def thermal_courant_of(self, scheme) -> float:
         """The thermal time step's C_u in effect for the formulation ``scheme`` (0: off)."""
         if self.energy_floor is not None:
@@ -145,7 +150,8 @@ class Parameters:
                               conduction=self.conduction, cooling=self.cooling,
                               alpha_switch=self.viscosity_switch != "constant",
                               reconstruction=self.viscosity_reconstruction,
-                              individual_steps=self.time_steps == "individual", grid_levels=self.grid_levels > 1)
+                              individual_steps=self.time_steps == "individual",
+                              grid_levels=self.grid_levels_in(domain.dim) > 1)
         return replace(config, thermal_timestep=self.thermal_courant_of(config.scheme) > 0,
                        energy_floor=self.energy_floor is not None)
 
@@ -372,7 +378,7 @@ class Simulation:
                 and self.reduced["level_reach"] <= GRID_H_RANGE * self.grid_h)
 
     def _build_grid(self, h: float) -> None:
-        levels = level_count(h, self.h_min, self.parameters.grid_levels)
+        levels = level_count(h, self.h_min, self.parameters.grid_levels_in(self.domain.dim))
         self.skin = 0.0
         self.grid_h = h
         self.grid_finest = h / 2 ** (levels - 1)
@@ -566,7 +572,8 @@ class Simulation:
         """Advance to t_end, landing exactly on each output time (and calling ``on_output`` there).
 
         The interval to the next stop is split into equal steps no longer than the Courant step, so the run
-        lands on the stop without a tiny last step."""
+        lands on the stop without a tiny last step; with individual time steps into equal synchronisation
+        intervals (``open_interval``), each run sub-step by sub-step (``substep``), ``on_step`` after each."""
         stops = sorted({float(t) for t in output_times if self.time < t < t_end} | {float(t_end)})
         for stop in stops:
             while self.time < stop:

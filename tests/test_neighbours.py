@@ -45,7 +45,7 @@ def test_neighbour_sets_equal_brute_force(target, dim, periodic, levels):
         d -= size * np.round(d / size)
     within = (np.sqrt((d ** 2).sum(-1)) < reach[:, None]).sum(axis=1)
     assert np.all(counts["candidates"] <= within)
-    assert len(sim.grid.plan) == (levels if levels == 1 else 4)
+    assert len(sim.grid.plan) == (4 if levels == 4 and dim > 1 else 1)  # the hierarchy is for 2D and 3D
 
 
 @pytest.mark.parametrize("dim", [2, 3])
