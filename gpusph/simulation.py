@@ -40,6 +40,7 @@ THERMAL_COURANT = 0.25  # C_u of the thermal time step where a formulation evolv
 THERMAL_STALL = 1.0e-3
 TIME_STEPS = ("global", "individual")
 NO_LIMIT = 1 << 20  # the limiter's bin difference when it is off
+TICKS = 2 ** table.TICK_BITS  # ticks of a synchronisation interval
 # individual time steps keep the grid over sub-steps while every walk's extra reach (the farthest drift since
 # it was built) is at most this fraction of the largest h, and the largest h within this factor of the grid's
 GRID_SKIN = 0.1
@@ -195,7 +196,6 @@ class Diagnostics:
     dt_next: float
     active: int = 0  # particles whose forces were computed in the step
 
-
     @property
     def e_tot(self) -> float:
         return self.e_kin + self.e_int
@@ -301,7 +301,6 @@ class Simulation:
         self.floored_particle_steps = 0  # particles held by the energy floor, summed over steps
         self.updates = 0  # particle updates (density and force passes), summed over steps
         self.woken = 0  # steps cut short by the time-step limiter's wake-up, summed over steps
-        self.grid_builds = 0
         self.skin = 0.0  # how far any particle may have drifted since the grid was built
         self.grid_h = 0.0  # the largest h the grid was built for
         self.grid_finest = 0.0  # the largest h of its finest level
@@ -382,7 +381,6 @@ class Simulation:
         self.skin = 0.0
         self.grid_h = h
         self.grid_finest = h / 2 ** (levels - 1)
-        self.grid_builds += 1
         self.rows.set(walk_skin=0.0)
         self.grid.build(h, self.bbox, self.rows, levels)
 
@@ -439,10 +437,9 @@ class Simulation:
         if step > 0:
             self.floored_particle_steps += int(red["on_floor"])
         self.thermal_limits_next = self.config.thermal_timestep and red["dt_thermal_min"] < dt_next
-        if self.thermal_limits_next and self.individual:  # each particle's bin takes its own thermal step
-            dt_next = red["dt_thermal_min"]
-        elif self.thermal_limits_next:
-            if red["dt_thermal_min"] < THERMAL_STALL * dt_next:
+        if self.thermal_limits_next:
+            # with individual steps each particle's bin takes its own thermal step: no global stall
+            if not self.individual and red["dt_thermal_min"] < THERMAL_STALL * dt_next:
                 raise SimulationError(
                     f"at t = {self.time:.6g} the thermal variable falls to zero at a finite rate: the step that "
                     f"keeps it positive ({red['dt_thermal_min']:.3g}) is below {THERMAL_STALL:g} of the Courant "
@@ -505,14 +502,14 @@ class Simulation:
         if not (dt_min > 0 and math.isfinite(dt_min) and dt_max >= dt_min):
             raise SimulationError(f"invalid time step {dt_min} at t = {self.time}")
         # the shortest step a power of two below the longest: the deepest bin then wastes nothing
-        bins = min(self.parameters.max_time_bins, math.floor(math.log2(min(dt_max / dt_min, 2.0 ** 30))))
+        bins = min(self.parameters.max_time_bins, math.floor(math.log2(min(dt_max / dt_min, TICKS))))
         longest = dt_min * 2.0 ** bins
         remaining = stop - self.time
         n_intervals = max(1, math.ceil(remaining / longest * (1 - 1e-12)))
         delta = remaining / n_intervals
         self.interval = (self.time, delta, stop if n_intervals == 1 else self.time + delta)
         self.tick = 0
-        self.rows.set(tick_time=delta / 2 ** table.TICK_BITS)
+        self.rows.set(tick_time=delta / TICKS)
         self.rows.set_int(tick=0)
         with self._phase("integrate"):
             self.rows.upload()
@@ -534,9 +531,9 @@ class Simulation:
         and opening kick, and the limiter's wake-up."""
         start, delta, end = self.interval
         gap = int(round(self.reduced["tick_gap"]))
-        if not 0 < gap <= 2 ** table.TICK_BITS - self.tick:
+        if not 0 < gap <= TICKS - self.tick:
             raise SimulationError(f"the clock of the time bins is broken at t = {self.time:.6g} (gap {gap})")
-        tick_time = delta / 2 ** table.TICK_BITS
+        tick_time = delta / TICKS
         dt = gap * tick_time
         self.tick += gap
         self.rows.set(dt=dt, half_dt=0.5 * dt)
@@ -552,7 +549,7 @@ class Simulation:
                 self.bbox = (red["x_min"], red["x_max"])
         n_active = self.compute_forces(keep_grid)
         with self._phase("integrate"):
-            if self.tick == 2 ** table.TICK_BITS:
+            if self.tick == TICKS:
                 self._launch_active("close_step", n_active)
                 self.synchronised = True
                 self.time = end
@@ -616,9 +613,8 @@ class Simulation:
         h = be.to_numpy(a["h"])
         h_max, self.h_min = float(h.max()), float(h.min())
         self._build_grid(h_max)
-        h = be.to_numpy(a["h"])  # in the grid's order, as the levels are
-        reach = float(np.max(h * 2.0 ** be.to_numpy(a["grid_level"]))) if self.config.grid_levels else h_max
-        self.rows.set(h_max=h_max, level_reach=reach)
+        # the levels' reach of these h (the reduction's, as after a density pass)
+        self.rows.set(h_max=h_max, level_reach=self.reduction.merge(self.reduction.rows())["level_reach"])
         self.rows.upload()
         counts = be.array(table.INT, 3 * self.n)
         self.launches("neighbour_count", self.n, counts=counts)

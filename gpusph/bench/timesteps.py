@@ -77,10 +77,9 @@ def evrard_sphere(n_target: int = 20000, u: float = 0.05, gamma: float = 5.0 / 3
 
 def sedov_end_state(n: int = 32, backend: str | None = None, device: str = "cpu"):
     """The 3D Sedov blast (n per unit length) at its end time, as particles."""
-    result = run_scene("sedov", dim=3, n=n, backend=backend, device=device, settings=["time_steps=individual"],
-                       progress=False)
-    setup, _, _, _ = build_scene("sedov", 3, n)
-    data = result.particles
+    prepared = build_scene("sedov", 3, n, ["time_steps=individual"])
+    data = run_scene("sedov", dim=3, n=n, backend=backend, device=device, progress=False, prepared=prepared).particles
+    setup = prepared[0]
     particles = Particles(pos=data["pos"], vel=data["vel"], mass=data["mass"], entropy=data["entropy"],
                           h=data["h"], ids=data["ids"])
     return particles, setup.domain

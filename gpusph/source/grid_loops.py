@@ -6,9 +6,9 @@ cells sized by its own largest h, their cells numbered one after the other (I_CE
 level: the density pass with the particle's own h, the force pass with max(h_i, the level's largest h), so
 r < max(h_i, h_j) is still found while a small-h particle no longer searches the largest h of the box.
 With one level (an h range under a factor 2, or ``grid_levels = 1``) it is the single grid sized by the
-largest h. Particles are sorted by cell, cells by (level, z, y, x). ``row_count`` and ``row_span`` are the neighbour walk's
-logic: a walk (``for j in neighbours(x_i, radius):``, expanded by ``gpusph.source.codegen``) visits the x-rows of
-cells its sphere cuts, each row one contiguous run of particles shortened to the sphere's chord. Atomics are
+largest h. Particles are sorted by cell, cells by (level, z, y, x). ``row_count`` and ``row_span`` are the
+neighbour walk's logic: a walk (``for j in neighbours(x_i, radius):``, expanded by ``gpusph.source.codegen``)
+visits the x-rows of cells its sphere cuts, each row one contiguous run of particles shortened to the sphere's chord. Atomics are
 used only to count particles per cell; each cell's particles are then sorted by their previous index, so the
 particle order, and hence every sum, is reproducible.
 """
