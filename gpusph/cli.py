@@ -59,14 +59,15 @@ def build_parser() -> argparse.ArgumentParser:
                        ("formulations", "the Taylor-Sedov comparison of Springel's lecture: every formulation on one 3D blast"),
                        ("terms", "force-pass time with and without each optional term"),
                        ("timesteps", "time to solution with individual time steps against the global step"),
-                       ("neighbours", "the neighbour search across a range of h: one grid against one per octave")):
+                       ("neighbours", "the neighbour search across a range of h: one grid against one per octave"),
+                       ("gravity", "self-gravity: the tree's force error against direct summation, and their times")):
         b = kinds.add_parser(name, help=text, description=text)
         b.add_argument("--backend", default="taichi,warp" if name not in ("compare", "formulations", "timesteps",
-                                                                         "neighbours") else
+                                                                         "neighbours", "gravity") else
                        ("warp" if name == "compare" else "taichi"), help="comma-separated backends")
         b.add_argument("--device", default="cpu", help="comma-separated devices (cpu, cuda)")
         b.add_argument("--precision", default="f32,f64" if name in ("throughput", "accuracy") else
-                       ("f32" if name in ("timesteps", "neighbours") else "f64"),
+                       ("f32" if name in ("timesteps", "neighbours", "gravity") else "f64"),
                        help="comma-separated precisions")
         b.add_argument("--out", default="bench-results", help="directory for the JSON, CSV and PNG results")
         if name == "throughput":
@@ -84,6 +85,11 @@ def build_parser() -> argparse.ArgumentParser:
                            help="a parameter for every run (repeatable)")
         if name == "neighbours":
             b.add_argument("--n", type=int, default=32768, help="particles of the uniform box and the sphere")
+        if name == "gravity":
+            b.add_argument("--n", type=int, default=20000, help="particles of the force-error table's states")
+            b.add_argument("--sizes", default="1e3,1e4,1e5", help="comma-separated particle numbers of the "
+                                                                   "timing table")
+            b.add_argument("--direct-limit", type=float, default=2e5, help="time direct summation up to this N")
         if name == "compare":
             b.add_argument("--pysph-python", default=None, help="a Python that can import pysph (default: this one)")
             b.add_argument("--n", default="320,640,1280,2560", help="comma-separated resolutions (particles per "
@@ -178,6 +184,18 @@ def _bench(args) -> int:
                                      ("candidates", "candidates", ".0f"), ("neighbours", "force_neighbours", ".0f"),
                                      ("used fraction", "used_fraction", ".1%"), ("passes ms", "passes_ms", ".1f"),
                                      ("updates/s", "updates_per_s", ".3g")]))
+    elif args.bench == "gravity":
+        from .bench.gravity import ERROR_COLUMNS, TIME_COLUMNS, run_gravity
+
+        try:
+            sizes = [int(float(x)) for x in _split(args.sizes)]
+        except ValueError:
+            raise UserError(f"--sizes: expected numbers, got '{args.sizes}'") from None
+        records = run_gravity(n=args.n, sizes=sizes, backend=backends[0], device=devices[0],
+                              precision=precisions[0], direct_limit=int(args.direct_limit))
+        paths = report.write_results(args.out, "gravity", records)
+        print(report.table([r for r in records if r["table"] == "error"], ERROR_COLUMNS))
+        print(report.table([r for r in records if r["table"] == "time"], TIME_COLUMNS))
     else:
         from .bench.compare import plot_compare, run_compare
 

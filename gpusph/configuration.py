@@ -17,12 +17,16 @@ from typing import Any, Callable
 
 from .errors import UserError
 from .physics import PHYSICS_MODULES, kernels
+from .physics import gravity as gravity_physics
 from .physics.cooling import COOLING_FUNCTIONS
 from .physics.formulations import NAMES as FORMULATIONS
 from .physics.formulations import formulation as formulation_module
-from .source import codegen, fields, grid_loops, integrate, passes, reduce, timebins
+from .source import codegen, fields, grid_loops, integrate, passes, reduce, timebins, tree
 
 SOURCE_MODULES = (grid_loops, passes, integrate, timebins, reduce)
+GRAVITY_MODULES = (gravity_physics, tree)  # compiled in only where self-gravity is on
+GRAVITY = ("none", "direct", "tree")
+TREE_KEY_BITS = 30  # Morton key bits: TREE_KEY_BITS // dim per axis, and 2^30 is above every key (int32)
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,15 @@ class KernelConfig:
     energy_floor: bool = False
     individual_steps: bool = False  # power-of-two time bins (gpusph.source.timebins)
     grid_levels: bool = False  # a hierarchy of grids, one per octave of h (the walks loop over its levels)
+    gravity: str = "none"  # self-gravity: none | direct | tree (gpusph.source.tree)
+
+    @property
+    def uses_gravity(self) -> bool:
+        return self.gravity != "none"
+
+    @property
+    def uses_tree(self) -> bool:
+        return self.gravity == "tree"
 
     @property
     def uses_reconstruction(self) -> bool:
@@ -82,6 +95,11 @@ def configuration_constants(config: KernelConfig) -> dict[str, Any]:
         "USE_ENERGY_FLOOR": bool(config.energy_floor),
         "USE_INDIVIDUAL_STEPS": bool(config.individual_steps),
         "USE_GRID_LEVELS": bool(config.grid_levels),
+        "USE_GRAVITY": config.uses_gravity,
+        "USE_TREE": config.uses_tree,
+        "TREE_BITS": TREE_KEY_BITS // config.dim,
+        "TREE_CELLS": 2 ** (TREE_KEY_BITS // config.dim),
+        "TREE_SENTINEL": 2 ** TREE_KEY_BITS,
         "KERNEL_NORM": float(norm[config.dim]),
         "UNIT_BALL_VOLUME_D": float(kernels.UNIT_BALL_VOLUME[config.dim]),
     }
@@ -130,7 +148,7 @@ def assemble(config: KernelConfig, primitives: dict, compile_function: Callable[
 
     ``constant`` converts float constants (Warp: to float64, so that they keep full precision)."""
     scheme = config.scheme
-    modules = (*PHYSICS_MODULES, scheme, *SOURCE_MODULES)
+    modules = (*PHYSICS_MODULES, scheme, *SOURCE_MODULES, *(GRAVITY_MODULES if config.uses_gravity else ()))
     namespace = codegen.build_namespace(modules, {}, module_name)
     for name, value in list(namespace.items()):
         if type(value) is float:  # module-level float constants, at full precision

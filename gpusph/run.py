@@ -13,7 +13,7 @@ import numpy as np
 from . import __version__
 from .errors import UserError
 from .io.diagnostics import write_diagnostics, write_json
-from .io.snapshot import snapshot_name, write_snapshot
+from .io.snapshot import STANDARD_DATASETS, snapshot_name, write_snapshot
 from .scenes import SCENES
 from .scenes.base import parse_settings
 from .simulation import Parameters, Simulation
@@ -41,9 +41,11 @@ def write_particles(path: str, sim: Simulation, data: dict, parameters: dict) ->
     (``fields.snapshot_names``), floats in the run's precision."""
     d = sim.domain
     datasets = {name: data[key] if name == "ParticleIDs" else data[key].astype(sim.backend.np_real)
-                for key, name in snapshot_names().items()}
+                for key, name in snapshot_names(sim.config).items()}
+    extra = {name: datasets.pop(name) for name in list(datasets) if name not in STANDARD_DATASETS
+             and name != "ParticleIDs"}  # e.g. self-gravity's Potential and Acceleration
     write_snapshot(path, time=sim.time, box_size=tuple(float(s) for s in d.size), dim=d.dim, datasets=datasets,
-                   attributes={"Code": "gpusph " + __version__}, parameters=parameters)
+                   extra_datasets=extra, attributes={"Code": "gpusph " + __version__}, parameters=parameters)
 
 
 @dataclass
@@ -181,13 +183,16 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
         on_output(sim)
     initial, final = sim.initial, sim.last
     scale = max(abs(initial.e_tot), 1e-300)
+    # with self-gravity and individual time steps an inactive particle's potential is that of its last step:
+    # the total energy is only the current one where every particle is active (the synchronisation points)
+    current = [row for row in rows if not (sim.config.uses_gravity and sim.individual) or row["active"] == sim.n]
     summary = {
         **record, "steps": sim.step_count, "time": sim.time, "startup_s": startup, "loop_s": loop_time,
         "particle_updates": sim.updates, "updates_per_particle": sim.updates / sim.n,
         # particle updates (density and force passes) per second: particle-steps/s with the global step
         "particle_steps_per_s": sim.updates / loop_time if loop_time > 0 else None,
         "energy_error": (final.e_tot - initial.e_tot) / scale,
-        "max_energy_error": max(abs(row["E_tot"] - initial.e_tot) for row in rows) / scale,
+        "max_energy_error": max((abs(row["E_tot"] - initial.e_tot) for row in current), default=0.0) / scale,
         "thermal_limited_steps": sim.thermal_limited_steps, "floored_particle_steps": sim.floored_particle_steps,
         "momentum": list(final.momentum), "snapshots": snapshots,
     }

@@ -23,11 +23,13 @@ import numpy as np
 
 from . import backends as backends_pkg
 from .backends.base import Backend
-from .configuration import FORMULATIONS, KernelConfig, Launches, compile_launches, reorder_templates
+from .configuration import FORMULATIONS, GRAVITY, KernelConfig, Launches, compile_launches, reorder_templates
 from .errors import SimulationError, UserError
+from .gravity import GravityTree
 from .grid import Domain, HashGrid, level_count
 from .host import host_binding
 from .physics import kernels
+from .physics.gravity import SOFTENING_SUPPORT
 from .physics.cooling import COOLING_FUNCTIONS
 from .physics.viscosity import VISCOSITY_SWITCHES
 from .reduction import ReductionTree
@@ -101,6 +103,15 @@ class Parameters:
     # individual steps: no step longer than this factor times a neighbour's (Saitoh & Makino 2009); a power
     # of two; 0: no limiter
     limiter_factor: int = _bounded(4, low=0, high=1024)
+    # self-gravity: none | direct (summation over every pair: the reference, fast for small N on a GPU) |
+    # tree (an octree with quadrupole moments, walked with the opening angle tree_opening)
+    gravity: str = _bounded("none", choices=GRAVITY)
+    gravitational_constant: float = _bounded(1.0, low=0.0, open_low=True)
+    # the Plummer-equivalent softening length epsilon (the spline's support is 2.8 epsilon, GADGET-2)
+    softening: float | None = _bounded(None, low=0.0, open_low=True)
+    tree_opening: float = _bounded(0.5, low=0.0, high=1.0, open_low=True)  # Barnes & Hut's theta
+    tree_leaf: int = _bounded(8, low=1, high=64)  # a tree node of at most this many particles is a leaf
+    gravity_eta: float = _bounded(0.025, low=0.0, open_low=True)  # dt_i <= sqrt(2 eta epsilon / |a_i|)
     reduce_block: int = 64  # particles per row of the first reduction level
 
     def check(self) -> None:
@@ -152,7 +163,7 @@ class Parameters:
                               alpha_switch=self.viscosity_switch != "constant",
                               reconstruction=self.viscosity_reconstruction,
                               individual_steps=self.time_steps == "individual",
-                              grid_levels=self.grid_levels_in(domain.dim) > 1)
+                              grid_levels=self.grid_levels_in(domain.dim) > 1, gravity=self.gravity)
         return replace(config, thermal_timestep=self.thermal_courant_of(config.scheme) > 0,
                        energy_floor=self.energy_floor is not None)
 
@@ -167,6 +178,10 @@ class Particles:
     entropy: np.ndarray  # (N,) A = P / rho^gamma, whatever thermal variable the formulation evolves
     h: np.ndarray  # (N,) initial guess of the smoothing length (support radius)
     ids: np.ndarray = field(default=None)  # (N,)
+    # (N,) optional: the specific internal energy u to start from; the thermal variable is then set from it with
+    # each particle's SPH density of the first density pass (as GADGET-2 converts u to A), and ``entropy``
+    # only serves that first pass
+    internal_energy: np.ndarray | None = field(default=None)
 
     def __post_init__(self):
         n = len(self.mass)
@@ -175,8 +190,8 @@ class Particles:
         for name in ("pos", "vel"):
             if getattr(self, name).shape != (n, 3):
                 raise ValueError(f"{name} must have shape ({n}, 3)")
-        for name in ("mass", "entropy", "h", "ids"):
-            if getattr(self, name).shape != (n,):
+        for name in ("mass", "entropy", "h", "ids", "internal_energy"):
+            if getattr(self, name) is not None and getattr(self, name).shape != (n,):
                 raise ValueError(f"{name} must have shape ({n},)")
 
     def __len__(self) -> int:
@@ -195,15 +210,16 @@ class Diagnostics:
     h_max: float
     dt_next: float
     active: int = 0  # particles whose forces were computed in the step
+    e_pot: float = 0.0  # gravitational potential energy (0 without self-gravity)
 
     @property
     def e_tot(self) -> float:
-        return self.e_kin + self.e_int
+        return self.e_kin + self.e_int + self.e_pot
 
     def row(self) -> dict:
         return {"step": self.step, "time": self.time, "dt": self.dt, "E_kin": self.e_kin, "E_int": self.e_int,
                 "E_tot": self.e_tot, "px": self.momentum[0], "py": self.momentum[1], "pz": self.momentum[2],
-                "mass": self.mass, "h_max": self.h_max, "active": self.active}
+                "mass": self.mass, "h_max": self.h_max, "active": self.active, "E_pot": self.e_pot}
 
 
 class ParameterRows:
@@ -232,9 +248,10 @@ class ParameterRows:
         self.arrays["iparams"] = self.backend.from_numpy(table.INT, self.int)
         self._uploaded_int = self.int.copy()
 
-    def upload(self, reals_only: bool = False) -> None:
+    def upload(self, reals_only: bool = False, ints_only: bool = False) -> None:
         """Copy the scalars to the device (the int ones only when they changed)."""
-        self.backend.copy_into(self.arrays["params"], self.real)
+        if not ints_only:
+            self.backend.copy_into(self.arrays["params"], self.real)
         if not reals_only and not np.array_equal(self._uploaded_int, self.int):
             self.backend.copy_into(self.arrays["iparams"], self.int)
             self._uploaded_int = self.int.copy()
@@ -269,6 +286,12 @@ class Simulation:
                  eta_crit=(kernels.UNIT_BALL_VOLUME[dim] / n_ngb) ** (1.0 / dim),
                  box_x=[s if s > 0 else 1.0 for s in domain.size])
         rows.set_int(n=n, max_h_iterations=parameters.max_h_iterations)
+        if self.config.uses_gravity:
+            if parameters.softening is None:
+                raise UserError(f"gravity={parameters.gravity} needs a softening length (--set softening=...)")
+            if any(domain.periodic[:dim]):
+                raise UserError("self-gravity runs in an open box only (periodic gravity needs Ewald summation)")
+            rows.set(softening_support=SOFTENING_SUPPORT * parameters.softening)
         self.individual = self.config.individual_steps
         factor = parameters.limiter_factor
         rows.set_int(bin_limit=factor.bit_length() - 1 if factor > 0 else NO_LIMIT)
@@ -294,6 +317,14 @@ class Simulation:
         self.grid = HashGrid(domain, be, self.launches, self.arrays, carried, n, parameters.cells_per_h,
                              reorder_templates(self.config) if self.individual else None)
         self.reduction = ReductionTree(be, self.launches, self.arrays, n, parameters.reduce_block)
+        self.tree = None
+        self.grid_builds = self.tree_builds = 0  # grid builds so far, and at the tree's last build
+        if self.config.uses_tree:
+            self.tree = GravityTree(be, self.launches, self.arrays, rows, n, dim, parameters.tree_leaf)
+        else:  # the direct summation's launch takes the tree's arrays too: a single row each
+            for name, f in table.FIELDS.items():
+                if f.role == table.TREE:
+                    self.arrays[name] = be.array(f.kind, 1)
         rows.set_int(reduce_rows=self.reduction.blocks)
         rows.allocate()
         self.h_loops = 0.0  # neighbour loops of the h iteration, summed over particles and steps
@@ -317,12 +348,18 @@ class Simulation:
         self.h_min = float(np.min(particles.h))
         self.bbox = (pos.min(axis=0), pos.max(axis=0))
         self.compute_forces()
-        if self.scheme.THERMAL == "energy":
-            # the initial conditions give A; energy formulations evolve u = A rho^(gamma-1)/(gamma-1), taken
-            # with the SPH density of the first pass, so that both start from the same pressures
+        if self.scheme.THERMAL == "energy" or particles.internal_energy is not None:
+            # the initial conditions give A (or u); energy formulations evolve u = A rho^(gamma-1)/(gamma-1),
+            # taken with the SPH density of the first pass, so that both start from the same pressures
             rho = be.to_numpy(self.arrays["rho"]).astype(np.float64)
-            entropy = be.to_numpy(self.arrays["thermal"]).astype(np.float64)
-            u = self.host.internal_energy_from_entropy(entropy, rho, parameters.gamma)
+            if particles.internal_energy is not None:
+                by_id = np.argsort(particles.ids)  # particles are in cell order now: u follows its id
+                current = be.to_numpy(self.arrays["ids"])
+                u = np.asarray(particles.internal_energy, dtype=np.float64)[by_id][
+                    np.searchsorted(particles.ids[by_id], current)]
+            else:
+                entropy = be.to_numpy(self.arrays["thermal"]).astype(np.float64)
+                u = self.host.internal_energy_from_entropy(entropy, rho, parameters.gamma)
             thermal = self.host.thermal_from_internal_energy(u, rho, parameters.gamma)
             be.copy_into(self.arrays["thermal"], thermal)
             be.copy_into(self.arrays["thermal_pred"], thermal)
@@ -377,6 +414,7 @@ class Simulation:
                 and self.reduced["level_reach"] <= GRID_H_RANGE * self.grid_h)
 
     def _build_grid(self, h: float) -> None:
+        self.grid_builds += 1  # each build reorders the particles
         levels = level_count(h, self.h_min, self.parameters.grid_levels_in(self.domain.dim))
         self.skin = 0.0
         self.grid_h = h
@@ -423,9 +461,25 @@ class Simulation:
         with self._phase("force"):
             self._launch_active("force_pass", self.n if n_active is None else n_active)
 
+    def gravity_pass(self, n_active: int | None = None, keep_tree: bool = False) -> None:
+        """Self-gravity (where on): the tree of every particle's current position (with ``keep_tree``, while the
+        grid is kept and so no particle has moved in memory, the last tree with its moments anew), then for
+        the active particles the acceleration added to the force pass's, the potential and the time step's
+        bound."""
+        with self._phase("gravity"):
+            if self.tree is not None:
+                if keep_tree and self.tree_builds == self.grid_builds:  # no reorder since the tree's build
+                    self.tree.refresh()
+                else:
+                    self.tree.build(self.bbox)
+                    self.tree_builds = self.grid_builds
+            self._launch_active("gravity_pass", self.n if n_active is None else n_active)
+
     def compute_forces(self, keep_grid: bool = False) -> int:
         n_active = self.density_pass(keep_grid)
         self.force_pass(n_active)
+        if self.config.uses_gravity:
+            self.gravity_pass(n_active, keep_tree=keep_grid)
         return n_active
 
     def _reduce(self, step: int, dt: float, active: int | None = None) -> Diagnostics:
@@ -447,7 +501,7 @@ class Simulation:
             dt_next = red["dt_thermal_min"]
         return Diagnostics(step=step, time=self.time, dt=dt, e_kin=red["e_kin"], e_int=red["e_int"],
                            momentum=tuple(float(x) for x in red["p"]), mass=red["mass"], h_max=self.h_max,
-                           dt_next=dt_next, active=self.n if active is None else active)
+                           dt_next=dt_next, active=self.n if active is None else active, e_pot=red["e_pot"])
 
     # ------------------------------------------------------------------ stepping
     def step(self, dt: float) -> Diagnostics:

@@ -1,21 +1,47 @@
 #!/usr/bin/env bash
-# The GPU checks of a refactor, run on the device machine from the project's root after the wheels are staged
-# (../shared/gpu/README.md): `gpusph bench throughput` of the code before (a copy in _baseline/) and after,
-# interleaved on the same warm machine, then the CUDA test suite. Usage: bash docs/bench/gpu_check.sh bench|tests-a|tests-b
+# The GPU checks, run on the device machine from the project's root after the wheels are staged
+# (../shared/gpu/README.md). Usage: bash docs/bench/gpu_check.sh bench|sedov|tests|gravity|combo
+#   bench: `gpusph bench throughput` of the code before the declare-once refactor (a copy in _baseline/) and of
+#          this code, interleaved on the same warm machine;
+#   sedov: `gpusph bench timesteps` on the 3D Sedov blast (global step, individual steps, no limiter);
+#   tests: the CUDA cases of the test suite (-k cuda), four shards at once, each with its own kernel caches;
+#   gravity: `gpusph bench gravity` on CUDA, one SPH + tree step at 1e7 particles, Evrard 1e5 to t = 3.
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
-nvidia-smi --query-gpu=name,driver_version --format=csv,noheader
+nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader
 case "$1" in
   bench)
     for backend in warp taichi; do
-      for code in baseline refactor; do
+      for code in baseline current; do
         dir=$PWD; [ "$code" = baseline ] && dir=$PWD/_baseline
-        (cd "$dir" && PYTHONPATH=/tmp/site:$dir python -m gpusph bench throughput --device cuda --backend "$backend" \
-           --precision f32,f64 --n 1e6,1e7 --steps 30 --out "$OUT/$code-$backend") 2>&1 | grep -v "^\[Taichi\]" | tail -6
+        for spec in "f32 1e6,1e7" "f64 1e6"; do
+          set -- $spec
+          (cd "$dir" && PYTHONPATH=/tmp/site:$dir python -m gpusph bench throughput --device cuda --backend "$backend" \
+             --precision "$1" --n "$2" --steps 30 --out "$OUT/$code-$backend-$1") 2>&1 | grep -v "^\[Taichi\]" | grep "N="
+        done
       done
     done ;;
-  tests-a) GPUSPH_TEST_DEVICES=cuda timeout 570 python -m pytest -q -p no:cacheprovider \
-             $(ls tests/test_*.py | sed -n '1,22p') 2>&1 | tee "$OUT/pytest_a.txt" | tail -15 ;;
-  tests-b) GPUSPH_TEST_DEVICES=cuda timeout 570 python -m pytest -q -p no:cacheprovider \
-             $(ls tests/test_*.py | sed -n '23,$p') 2>&1 | tee "$OUT/pytest_b.txt" | tail -15 ;;
+  sedov)
+    python -m gpusph bench timesteps --device cuda --backend "${2:-warp}" --precision f32 \
+      --scenes "${3:-sedov:3:64,sedov:3:128}" --out "$OUT/sedov-${2:-warp}" 2>&1 | grep -v "^\[Taichi\]" | tail -12 ;;
+  gravity)
+    python -m gpusph bench gravity --device cuda --backend "${2:-warp}" --n 1000000 --sizes 1e5,1e6,1e7 \
+      --direct-limit 1e6 --out "$OUT/gravity-${2:-warp}" 2>&1 | grep -v "^\[Taichi\]" | tail -22
+    python docs/bench/gravity_step.py 268 "${2:-warp}" cuda f32 2>&1 | tail -1 | tee "$OUT/gravity_step.json"
+    timeout "${3:-240}" python -m gpusph run evrard --n 58 --device cuda --backend "${2:-warp}" --precision f32 \
+      --out /tmp/evrard58 --quiet --json > "$OUT/evrard58.json" 2>&1; cp /tmp/evrard58/diagnostics.csv "$OUT/evrard58_diagnostics.csv"; tail -c 600 "$OUT/evrard58.json" ;;
+  combo)  # what one call of a short device budget can hold: the CUDA suite, then the 1e7 gravity step
+    bash "$0" tests 4 "${2:-330}"
+    python docs/bench/gravity_step.py 268 warp cuda f32 2>&1 | tail -1 | tee "$OUT/gravity_step_warp.json" ;;
+  tests)
+    files=($(ls tests/test_*.py)); shards=${2:-4}
+    for k in $(seq 0 $((shards - 1))); do
+      mine=(); for i in "${!files[@]}"; do [ $((i % shards)) = "$k" ] && mine+=("${files[$i]}"); done
+      (export WARP_CACHE_PATH=/tmp/warp-cache-$k TI_OFFLINE_CACHE_FILE_PATH=/tmp/ti-cache-$k GPUSPH_CACHE=/tmp/glass-$k
+       GPUSPH_TEST_DEVICES=cuda timeout "${3:-540}" python -m pytest -q -p no:cacheprovider -k cuda "${mine[@]}" \
+         > "$OUT/pytest_$k.txt" 2>&1) &
+    done
+    wait
+    for k in $(seq 0 $((shards - 1))); do echo "shard $k: $(tail -n 1 "$OUT/pytest_$k.txt")"; done
+    grep -h "^FAILED\|^ERROR" "$OUT"/pytest_*.txt | head -40 ;;
 esac

@@ -8,7 +8,7 @@ import io
 import json
 import os
 
-COLUMNS = ("step", "time", "dt", "E_kin", "E_int", "E_tot", "px", "py", "pz", "mass", "h_max", "active")
+COLUMNS = ("step", "time", "dt", "E_kin", "E_int", "E_tot", "px", "py", "pz", "mass", "h_max", "active", "E_pot")
 
 
 @contextlib.contextmanager

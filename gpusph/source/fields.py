@@ -27,6 +27,7 @@ DENSITY = "density"  # written by the density pass
 FORCE = "force"  # written by the force pass
 GRID = "grid"  # the hash grid's
 ACTIVITY = "activity"  # individual time steps: the list of active particles and its block counts
+TREE = "tree"  # the gravity tree's: particles in tree order, the nodes (owned by gpusph.gravity.GravityTree)
 RUN = "run"  # the run-time parameter rows
 REDUCTION = "reduction"  # the reduction tree's levels, diagnostics
 
@@ -48,6 +49,7 @@ class Field:
     when: str | None = None  # a KernelConfig property: a single row unless it is true
     output: bool = False  # returned by Simulation.particles()
     scratch: bool = False  # read only in the sub-step that writes it: never carried
+    snapshot_when: str | None = None  # a KernelConfig property: the snapshot dataset is written only if true
 
 
 FIELDS: dict[str, Field] = {
@@ -71,7 +73,9 @@ FIELDS: dict[str, Field] = {
     "grad_vy": Field(VEC, DENSITY, "row y of the velocity gradient", when="uses_reconstruction"),
     "grad_vz": Field(VEC, DENSITY, "row z of the velocity gradient", when="uses_reconstruction"),
     "status": Field(INT, DENSITY, "h iteration: state + STATUS_ITERATION * neighbour loops"),
-    "accel": Field(VEC, FORCE, "acceleration", output=True),
+    "accel": Field(VEC, FORCE, "acceleration (with self-gravity where on)", "Acceleration", output=True,
+                   snapshot_when="uses_gravity"),
+    "potential": Field(REAL, FORCE, "gravitational potential", "Potential", when="uses_gravity", output=True),
     "thermal_rate": Field(REAL, FORCE, "d(thermal)/dt", output=True),
     "dt_local": Field(REAL, FORCE, "the particle's Courant time step"),
     "dt_thermal": Field(REAL, FORCE, "the thermal variable's time step C_u |thermal / rate| where it falls",
@@ -106,6 +110,29 @@ FIELDS: dict[str, Field] = {
     "cell_end": Field(INT, GRID, "one past the last particle of a cell", size=PER_CELL),
     "cell_fill": Field(INT, GRID, "particles placed in a cell so far", size=PER_CELL),
     "block_sum": Field(INT, GRID, "totals of the scan blocks", size=PER_SCAN_BLOCK),
+    "tree_key": Field(INT, TREE, "Morton keys, sorted (to the sort's power of two)", size=OWN, when="uses_tree"),
+    "tree_order": Field(INT, TREE, "the particle index of each place in tree order", size=OWN, when="uses_tree"),
+    "tree_stage": Field(INT, TREE, "the bitonic sort's stage (k, j)", size=OWN, when="uses_tree"),
+    "tree_pos": Field(VEC, TREE, "positions in tree order", size=OWN, when="uses_tree"),
+    "tree_mass": Field(REAL, TREE, "masses in tree order", size=OWN, when="uses_tree"),
+    "tree_node": Field(INT, TREE, "the node of the level being built each particle sits in (-1: in a leaf)",
+                       size=OWN, when="uses_tree"),
+    "tree_block": Field(INT, TREE, "new nodes per block of particles, then their exclusive scan", size=OWN,
+                        when="uses_tree"),
+    "node_first": Field(INT, TREE, "a node's first particle in tree order", size=OWN, when="uses_tree"),
+    "node_end": Field(INT, TREE, "one past its last particle", size=OWN, when="uses_tree"),
+    "node_child": Field(INT, TREE, "its first child (-1: a leaf)", size=OWN, when="uses_tree"),
+    "node_parent": Field(INT, TREE, "its parent (-1: the root)", size=OWN, when="uses_tree"),
+    "node_next": Field(INT, TREE, "the node the walk goes on to once this one is done (-1: the end)", size=OWN,
+                       when="uses_tree"),
+    "node_mass": Field(REAL, TREE, "a node's mass", size=OWN, when="uses_tree"),
+    "node_edge": Field(REAL, TREE, "its cube's edge", size=OWN, when="uses_tree"),
+    "node_com": Field(VEC, TREE, "its centre of mass", size=OWN, when="uses_tree"),
+    "node_radius": Field(REAL, TREE, "the radius about the centre of mass that holds its particles", size=OWN,
+                         when="uses_tree"),
+    "node_quad_diag": Field(VEC, TREE, "its traceless quadrupole about the centre of mass: xx, yy, zz", size=OWN,
+                            when="uses_tree"),
+    "node_quad_off": Field(VEC, TREE, "and xy, xz, yz", size=OWN, when="uses_tree"),
     "params": Field(REAL, RUN, "run-time reals, indexed by P_*", size=OWN),
     "iparams": Field(INT, RUN, "run-time ints, indexed by I_*", size=OWN),
     "partials": Field(REAL, REDUCTION, "first level of the reduction tree", size=OWN),
@@ -136,9 +163,11 @@ def kinds() -> dict[str, str]:
     return {name: f.kind for name, f in FIELDS.items()}
 
 
-def snapshot_names() -> dict[str, str]:
-    """Engine (or derived) name -> GADGET dataset name."""
-    names = {name: f.snapshot for name, f in FIELDS.items() if f.snapshot}
+def snapshot_names(config=None) -> dict[str, str]:
+    """Engine (or derived) name -> GADGET dataset name, of the fields written under ``config`` (a
+    KernelConfig; None: every field)."""
+    names = {name: f.snapshot for name, f in FIELDS.items() if f.snapshot and compiled(f, config)
+             and (f.snapshot_when is None or config is None or getattr(config, f.snapshot_when))}
     return {**names, **DERIVED_OUTPUTS}
 
 
@@ -172,6 +201,14 @@ REAL_PARAMETERS = (
     ("thermal_courant", 1, "C_u of the thermal time step dt_i <= C_u thermal_i / |d thermal_i / dt|"),
     ("energy_floor", 1, "the internal energy no particle is let below, where that is on"),
     ("tick_time", 1, "individual time steps: the time of one tick, Delta / 2^TICK_BITS"),
+    ("gravitational_constant", 1, "self-gravity: G"),
+    ("softening", 1, "self-gravity: the Plummer-equivalent softening length epsilon"),
+    ("softening_support", 1, "self-gravity: the support of the spline softening, SOFTENING_SUPPORT epsilon"),
+    ("tree_opening", 1, "self-gravity: the opening angle theta of the tree walk"),
+    ("gravity_eta", 1, "self-gravity: eta of the time step sqrt(2 eta epsilon / |a|)"),
+    ("tree_lo", 3, "self-gravity: the tree cube's lower corner"),
+    ("tree_edge", 1, "self-gravity: the tree cube's edge"),
+    ("tree_scale", 1, "self-gravity: deepest-level cells per unit length, 2^TREE_BITS / edge"),
     ("walk_skin", 1, "how far any particle may have drifted since the grid was built (0 with the global step, "
      "which builds it every step): every neighbour walk searches this much farther"),
 )
@@ -187,6 +224,14 @@ INT_PARAMETERS = (
     ("tick", 1, "individual time steps: the clock, in ticks since the synchronisation point"),
     ("bin_limit", 1, "individual time steps: the most bins a particle may be shallower than a neighbour"),
     ("nactive_blocks", 1, "blocks of the active list's compaction"),
+    ("tree_leaf", 1, "self-gravity: a tree node of at most this many particles is a leaf"),
+    ("tree_level", 1, "self-gravity: the tree level being built"),
+    ("tree_level_start", 1, "self-gravity: its first node"),
+    ("tree_level_nodes", 1, "self-gravity: its nodes"),
+    ("tree_next_start", 1, "self-gravity: the first node of the level below it"),
+    ("tree_divisor", 1, "self-gravity: 2^(DIM (TREE_BITS - L - 1)): a key over it is its cell at level L + 1"),
+    ("tree_blocks", 1, "self-gravity: blocks of TREE_BLOCK particles"),
+    ("tree_nodes", 1, "self-gravity: nodes in all"),
     ("reduce_scope", 1, "0: every reduction slot; 1: only the density pass's checks and the extrema of h"),
 )
 
@@ -206,7 +251,7 @@ PARAMETER_INDEX = {**_indices(REAL_PARAMETERS, "P_", "N_PARAMS"), **_indices(INT
 # ---- reduction slots: (name, entries, merge). Sums first, then maxima, then minima (combine relies on it).
 SUM, MAX, MIN = "sum", "max", "min"
 REDUCED = (
-    ("e_kin", 1, SUM), ("e_int", 1, SUM), ("p", 3, SUM), ("mass", 1, SUM), ("grid_too_small", 1, SUM),
+    ("e_kin", 1, SUM), ("e_int", 1, SUM), ("e_pot", 1, SUM), ("p", 3, SUM), ("mass", 1, SUM), ("grid_too_small", 1, SUM),
     ("not_converged", 1, SUM), ("h_loops", 1, SUM), ("bad_pressure", 1, SUM), ("on_floor", 1, SUM),
     ("h_max", 1, MAX), ("level_reach", 1, MAX), ("x_max", 3, MAX), ("bin_max", 1, MAX), ("dt_max", 1, MAX),
     ("speed_max", 1, MAX),

@@ -14,7 +14,7 @@ FLOOR_MARGIN = 1.000001  # a particle within this factor of the energy floor cou
 
 @launch
 def reduce(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local, dt_thermal, status, time_bin,
-           tick_end, grid_level, partials, params, iparams):
+           tick_end, grid_level, potential, partials, params, iparams):
     """Partial sums and extrema of one block of particles. Row b takes particles b, b + T, b + 2T, ... (T rows
     in all): neighbouring threads read neighbouring particles, so the reads are coalesced on a GPU, and the
     order of every sum is still fixed. With individual time steps the energies are those of the predicted
@@ -28,6 +28,7 @@ def reduce(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local,
     gamma = params[P_GAMMA]
     e_kin = real(0.0)
     e_int = real(0.0)
+    e_pot = real(0.0)
     momentum = vec3(real(0.0), real(0.0), real(0.0))
     mass_sum = real(0.0)
     h_max = real(0.0)
@@ -79,6 +80,8 @@ def reduce(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local,
             e_kin += real(0.5) * m_k * dot(v_k, v_k)
             u_k = internal_energy_from_thermal(thermal_k, rho[k], gamma)
             e_int += m_k * u_k
+            if static(USE_GRAVITY):
+                e_pot += real(0.5) * m_k * potential[k]  # each pair once
             if static(USE_ENERGY_FLOOR):
                 if u_k <= params[P_ENERGY_FLOOR] * real(FLOOR_MARGIN):
                     on_floor += real(1.0)
@@ -102,6 +105,7 @@ def reduce(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local,
     base = b * N_REDUCED
     partials[base + R_E_KIN] = e_kin
     partials[base + R_E_INT] = e_int
+    partials[base + R_E_POT] = e_pot
     partials[base + R_P] = momentum[0]
     partials[base + R_P + 1] = momentum[1]
     partials[base + R_P + 2] = momentum[2]
