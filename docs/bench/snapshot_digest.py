@@ -58,8 +58,8 @@ for backend in ("warp", "taichi"):
             snaps[os.path.basename(f)] = d
         diag = os.path.join(out, "diagnostics.csv")
         text = open(diag).read() if os.path.exists(diag) else None
-        if text and text.split("\n", 1)[0].endswith(",active"):  # the column added after dcf4119: compared apart
-            text = "".join(line.rsplit(",", 1)[0] + "\n" for line in text.splitlines())
+        if text and ",active" in text.split("\n", 1)[0]:  # the columns added after dcf4119 (active, E_pot): apart
+            text = "".join(",".join(line.split(",")[:11]) + "\n" for line in text.splitlines())
         result[key] = {"rc": p.returncode, "stderr": p.stderr[-300:], "snaps": snaps,
                        "diag": hashlib.sha256(text.encode()).hexdigest()[:16] if text is not None else None}
         print(key, p.returncode, len(snaps), flush=True)
