@@ -87,7 +87,7 @@ def test_tree_against_direct_summation(target):
     _, _, direct = gravity_of(particles, target, gravity="direct", softening=0.01)
     errors = {}
     for theta in (0.3, 0.5, 0.8):
-        _, data, tree = gravity_of(particles, target, gravity="tree", softening=0.01, tree_opening=theta)
+        _, _, tree = gravity_of(particles, target, gravity="tree", softening=0.01, tree_opening=theta)
         errors[theta] = relative_errors(tree, direct)
     default = errors[Parameters().tree_opening]
     assert np.median(default) < 1e-3 and np.percentile(default, 99) < 1e-2
@@ -187,3 +187,32 @@ def test_gravity_settings_are_checked():
     periodic = Domain(3, (-2.0, -2.0, -2.0), (4.0, 4.0, 4.0), (True, True, True))
     with pytest.raises(UserError, match="open box"):
         Simulation(particles, periodic, Parameters(gravity="direct", softening=0.1), backend="taichi")
+
+
+def test_kept_tree_refresh_matches_a_fresh_build(cpu_backend):
+    """With individual time steps a sub-step that keeps the grid refreshes the tree's moments instead of
+    rebuilding it; the accelerations then agree with those of a fresh build to the tree's own accuracy."""
+    pos, mass = uniform_sphere(10, radius=0.5)
+    n = len(mass)
+    particles = Particles(pos=pos, vel=np.zeros_like(pos), mass=mass, entropy=np.full(n, 0.05), h=np.full(n, 0.2))
+    sim = make_sim(particles, OPEN, (cpu_backend, "cpu"), gravity="tree", softening=0.02, time_steps="individual")
+    refreshed = []
+    refresh = sim.tree.refresh
+    sim.tree.refresh = lambda: (refreshed.append(sim.time), refresh())[1]
+    sim.run(0.05)
+    assert refreshed  # the path ran
+
+    def gravity(rebuild):
+        be, a = sim.backend, sim.arrays
+        be.copy_into(a["accel"], np.zeros((sim.n, 3)))
+        if rebuild:
+            sim.tree.build(sim.bbox)
+        else:
+            refresh()
+        sim.launches("gravity_pass", sim.n)
+        return be.to_numpy(a["accel"])
+
+    kept, fresh = gravity(False), gravity(True)
+    difference = np.linalg.norm(kept - fresh, axis=1) / np.linalg.norm(fresh, axis=1)
+    assert np.max(difference) > 0  # the particles drifted since the build: two different trees
+    assert np.median(difference) < 1e-3 and np.max(difference) < 1e-2
