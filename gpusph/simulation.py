@@ -461,14 +461,14 @@ class Simulation:
         with self._phase("force"):
             self._launch_active("force_pass", self.n if n_active is None else n_active)
 
-    def gravity_pass(self, n_active: int | None = None, keep_tree: bool = False) -> None:
-        """Self-gravity (where on): the tree of every particle's current position (with ``keep_tree``, while the
-        grid is kept and so no particle has moved in memory, the last tree with its moments anew), then for
-        the active particles the acceleration added to the force pass's, the potential and the time step's
-        bound."""
+    def gravity_pass(self, n_active: int | None = None) -> None:
+        """Self-gravity (where on): the tree of every particle's current position (where the grid has not been
+        built since the tree, so no particle has moved in memory, the last tree with its moments anew), then
+        for the active particles the acceleration added to the force pass's, the potential and the time
+        step's bound."""
         with self._phase("gravity"):
             if self.tree is not None:
-                if keep_tree and self.tree_builds == self.grid_builds:  # no reorder since the tree's build
+                if self.tree_builds == self.grid_builds:  # no reorder since the tree's build
                     self.tree.refresh()
                 else:
                     self.tree.build(self.bbox)
@@ -479,7 +479,7 @@ class Simulation:
         n_active = self.density_pass(keep_grid)
         self.force_pass(n_active)
         if self.config.uses_gravity:
-            self.gravity_pass(n_active, keep_tree=keep_grid)
+            self.gravity_pass(n_active)
         return n_active
 
     def _reduce(self, step: int, dt: float, active: int | None = None) -> Diagnostics:

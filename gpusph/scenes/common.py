@@ -57,6 +57,24 @@ def uniform_positions(scene: str, dim: int, n: int, ic: str, tile_n: int, lower:
                         tile_error=f"{scene}: --n {n} must be a multiple of glass_tile = {tile_n} ({{reason}})")
 
 
+def uniform_sphere(scene: str, n: int, ic: str, tile_n: int) -> np.ndarray:
+    """Particles of a uniform unit sphere, n across its diameter: cut from the box [-1, 1)^3 of
+    ``uniform_positions`` (with ``ic=glass`` n rounded up to a multiple of ``tile_n``: whole tiles)."""
+    n_box = n + (tile_n - n % tile_n) % tile_n if ic == "glass" else n
+    pos = 2.0 * uniform_positions(scene, 3, n_box, ic, tile_n)
+    return pos[np.linalg.norm(pos, axis=1) < 1.0]
+
+
+def energies(data: dict) -> dict:
+    """Kinetic, thermal and (where the data has a potential) gravitational energy of particle data, E_pot =
+    1/2 sum m phi, and their total."""
+    mass, vel = data["mass"], data["vel"]
+    e_kin = float(np.sum(0.5 * mass * np.sum(vel * vel, axis=1)))
+    e_int = float(np.sum(mass * data["internal_energy"]))
+    e_pot = float(0.5 * np.sum(mass * data["potential"])) if "potential" in data else 0.0
+    return {"e_kin": e_kin, "e_int": e_int, "e_pot": e_pot, "e_tot": e_kin + e_int + e_pot}
+
+
 def smoothing_length_guess(n_ngb: float, mass, rho, dim: int):
     """h0 = (N_ngb m / (V_d rho))^(1/d): the smoothing length that the constraint V_d h^d rho = N_ngb m gives
     for particles of mass ``mass`` at density ``rho`` (scalars or arrays), the engine's first guess."""

@@ -34,7 +34,7 @@ from ..io.diagnostics import atomic_path
 from . import glass
 from ..simulation import Parameters, Particles
 from .base import Setup
-from .common import check_dim, smoothing_length_guess, uniform_positions
+from .common import check_dim, energies, smoothing_length_guess, uniform_sphere
 
 NAME = "evrard"
 DESCRIPTION = ("Evrard (1988) adiabatic collapse: a gas sphere rho ~ 1/r, M = R = G = 1, u = 0.05, under "
@@ -87,16 +87,8 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     big_g = parameters.gravitational_constant
     if parameters.softening is None:
         parameters = replace(parameters, softening=s["softening_spacing"] * 2.0 / n)
-    # a uniform sphere of radius 1 from the unit box's particles, n across the diameter
-    tile = s["glass_tile"] or GLASS_TILE
-    if n % tile and s["ic"] == "glass":
-        n_box = n + tile - n % tile  # the glass needs whole tiles: the sphere is cut from a slightly finer box
-    else:
-        n_box = n
-    pos = 2.0 * uniform_positions(NAME, 3, n_box, s["ic"], tile)
+    pos = uniform_sphere(NAME, n, s["ic"], s["glass_tile"] or GLASS_TILE)
     r0 = np.linalg.norm(pos, axis=1)
-    pos = pos[r0 < 1.0]
-    r0 = r0[r0 < 1.0]
     # stretched: the mass fraction r_0^3 of the uniform sphere inside r_0 is the fraction r^2 of rho ~ 1/r
     stretch = np.sqrt(r0)
     pos = pos * stretch[:, None]
@@ -117,15 +109,6 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     info = {"n_particles": count, "softening": parameters.softening}
     return Setup(particles=particles, domain=domain, parameters=parameters, t_end=3.0, snap_every=0.2,
                  compare=compare, info=info)
-
-
-def energies(data: dict) -> dict:
-    """Kinetic, thermal and potential energy of the particle data (E_pot = 1/2 sum m phi)."""
-    mass, vel = data["mass"], data["vel"]
-    e_kin = float(np.sum(0.5 * mass * np.sum(vel * vel, axis=1)))
-    e_int = float(np.sum(mass * data["internal_energy"]))
-    e_pot = float(0.5 * np.sum(mass * data["potential"])) if "potential" in data else 0.0
-    return {"e_kin": e_kin, "e_int": e_int, "e_pot": e_pot, "e_tot": e_kin + e_int + e_pot}
 
 
 def radial_velocity(data: dict) -> tuple[np.ndarray, np.ndarray]:

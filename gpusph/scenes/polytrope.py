@@ -27,7 +27,7 @@ from ..errors import UserError
 from ..grid import Domain
 from ..simulation import Parameters, Particles, Simulation
 from .base import Setup
-from .common import check_dim, smoothing_length_guess, uniform_positions
+from .common import check_dim, energies, smoothing_length_guess, uniform_sphere
 
 NAME = "polytrope"
 DESCRIPTION = ("n = 1 polytrope in hydrostatic equilibrium under self-gravity, M = R = G = 1, gamma = 2: it must "
@@ -43,10 +43,14 @@ GLASS_TILE = 8
 CORE = 0.8  # the density metric's range, r < CORE R: SPH smooths the surface over a smoothing length
 
 
-def mass_radius(pos: np.ndarray, mass: np.ndarray, fraction: float = 0.9) -> float:
-    """The radius about the centre of mass holding ``fraction`` of the mass."""
+def centred(pos: np.ndarray, mass: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(the centre of mass, each particle's distance from it)."""
     centre = np.sum(pos * mass[:, None], axis=0) / np.sum(mass)
-    r = np.linalg.norm(pos - centre, axis=1)
+    return centre, np.linalg.norm(pos - centre, axis=1)
+
+
+def mass_radius(r: np.ndarray, mass: np.ndarray, fraction: float = 0.9) -> float:
+    """The radius holding ``fraction`` of the mass, from the particles' distances ``r`` to the centre."""
     order = np.argsort(r)
     cumulative = np.cumsum(mass[order]) / np.sum(mass)
     return float(np.interp(fraction, cumulative, r[order]))
@@ -66,11 +70,8 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     star = polytrope_n1(G=parameters.gravitational_constant)
     if parameters.softening is None:
         parameters = replace(parameters, softening=s["softening_spacing"] * 2.0 / n)
-    tile = s["glass_tile"] or GLASS_TILE
-    n_box = n + (tile - n % tile) % tile if s["ic"] == "glass" else n
-    pos = 2.0 * uniform_positions(NAME, 3, n_box, s["ic"], tile)
-    pos = pos[np.linalg.norm(pos, axis=1) < 1.0]
-    pos = star.stretch_uniform_sphere(pos, uniform_radius=1.0)
+    pos = star.stretch_uniform_sphere(uniform_sphere(NAME, n, s["ic"], s["glass_tile"] or GLASS_TILE),
+                                      uniform_radius=1.0)
     count = len(pos)
     mass = np.full(count, star.mass / count)
     rho = np.maximum(star.density(np.linalg.norm(pos, axis=1)), 0.05 * star.rho_c)
@@ -81,7 +82,7 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     particles = Particles(pos=pos, vel=np.zeros_like(pos), mass=mass, entropy=entropy, h=h)
     if s["relax_crossings"] > 0:
         particles = relax(particles, domain, parameters, s["relax_crossings"] * t_sc, s["damping"], star.K)
-    r90_start = mass_radius(particles.pos, particles.mass)
+    r90_start = mass_radius(centred(particles.pos, particles.mass)[1], particles.mass)
 
     def compare(data: dict, time: float) -> dict:
         return polytrope_metrics(data, star, r90_start)
@@ -108,17 +109,12 @@ def relax(particles: Particles, domain: Domain, parameters: Parameters, duration
 
 
 def polytrope_metrics(data: dict, star, r90_start: float) -> dict:
-    pos, mass = data["pos"], data["mass"]
-    r90 = mass_radius(pos, mass)
-    centre = np.sum(pos * mass[:, None], axis=0) / np.sum(mass)
-    r = np.linalg.norm(pos - centre, axis=1)
+    mass = data["mass"]
+    centre, r = centred(data["pos"], mass)
+    r90 = mass_radius(r, mass)
     core = r < CORE * star.radius
     exact = star.density(r[core])
-    vel = data["vel"]
-    energy = float(np.sum(mass * (0.5 * np.sum(vel * vel, axis=1) + data["internal_energy"])))
-    if "potential" in data:
-        energy += float(0.5 * np.sum(mass * data["potential"]))
     return {"r90": r90, "r90_change": r90 / r90_start - 1.0,
             "r90_error": r90 / star.radius_of_mass_fraction(0.9) - 1.0,
             "L1_density": float(np.mean(np.abs(data["rho"][core] - exact)) / np.mean(exact)),
-            "centre_drift": float(np.linalg.norm(centre)), "energy": energy}
+            "centre_drift": float(np.linalg.norm(centre)), "energy": energies(data)["e_tot"]}
