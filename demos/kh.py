@@ -24,10 +24,6 @@ from gpusph.io.diagnostics import atomic_path, write_json
 from gpusph.render.particles import render_particles
 from gpusph.run import run_scene
 
-# The fit window of ln M(t): from 1.5x the seeded amplitude (past the initial dephasing of the perturbation, not an
-# eigenmode) to 0.04: the linear theory holds while the layer's displacement M / sigma stays well below its
-# width L = 0.025 (M = 0.04 is a displacement of 0.014 = 0.6 L at sigma = 2.82).
-FIT_LOW, FIT_HIGH = 0.015, 0.04
 
 
 def binned_density(data: dict, bins: int) -> np.ndarray:
@@ -76,7 +72,7 @@ def main(argv=None) -> int:
                                         settings=settings, progress=False)
                     times = np.array([t for t, _ in summary["history"]])
                     amplitudes = np.array([m["mode_amplitude"] for _, m in summary["history"]])
-                    sigma, used = kh_solution.fit_growth_rate(times, amplitudes, FIT_LOW, FIT_HIGH)
+                    sigma, used = kh_solution.fit_growth_rate(times, amplitudes)
                     runs.append({"name": name, "interface": interface, "n": n, "conduction": conduction,
                                  "times": times, "M": amplitudes, "sigma": sigma, "fit_points": used,
                                  "summary": summary})

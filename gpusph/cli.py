@@ -74,7 +74,9 @@ def build_parser() -> argparse.ArgumentParser:
             b.add_argument("--n", default="1e4,1e5", help="comma-separated particle numbers")
             b.add_argument("--steps", type=int, default=10, help="timed steps per point")
         if name == "accuracy":
-            b.add_argument("--quick", action="store_true", help="two resolutions per scene only")
+            b.add_argument("--quick", action="store_true", help="two resolutions per scene only (with --defaults: one)")
+            b.add_argument("--defaults", action="store_true",
+                           help="the candidate defaults (viscosity switch, kernel) on every scene instead")
         if name == "formulations":
             b.add_argument("--n", type=int, default=32, help="Sedov resolution (particles per unit length)")
         if name == "terms":
@@ -123,6 +125,15 @@ def _bench(args) -> int:
         records = run_throughput(backends, devices, precisions, sizes, args.steps)
         paths = report.write_results(args.out, "throughput", records)
         print(report.table(records, TABLE_COLUMNS))
+    elif args.bench == "accuracy" and args.defaults:
+        from .bench.accuracy import run_defaults
+
+        records = run_defaults(backends[0], devices[0], precisions[0], quick=args.quick)
+        paths = report.write_results(args.out, "defaults", records)
+        print(report.table(records, [
+            ("scene", "scene", ""), ("dim", "dim", "d"), ("n", "n", "d"), ("N", "n_particles", "d"),
+            ("candidate", "candidate", ""), ("metric", "metric", ""), ("error", "error", ".3e"),
+            ("wall s", "wall_s", ".2f"), ("energy error", "energy_error", "+.1e"), ("on front", "on_front", "")]))
     elif args.bench == "accuracy":
         from .bench.accuracy import best_settings, plot_accuracy, run_accuracy
 

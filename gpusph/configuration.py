@@ -40,8 +40,9 @@ class KernelConfig:
     balsara: bool = False
     formulation: str = "entropy"
     conduction: bool = False
+    conduction_switch: str = "constant"  # constant | laplacian (physics.conduction)
     cooling: str = "none"
-    alpha_switch: bool = False
+    viscosity_switch: str = "constant"  # constant | morris-monaghan | cullen-dehnen (physics.viscosity)
     reconstruction: bool = False
     thermal_timestep: bool = False
     energy_floor: bool = False
@@ -56,6 +57,35 @@ class KernelConfig:
     @property
     def uses_tree(self) -> bool:
         return self.gravity == "tree"
+
+    @property
+    def uses_alpha_switch(self) -> bool:
+        """Each particle carries its own viscosity coefficient alpha_i."""
+        return bool(self.viscosity and self.viscosity_switch != "constant")
+
+    @property
+    def uses_cullen_dehnen(self) -> bool:
+        return bool(self.viscosity and self.viscosity_switch == "cullen-dehnen")
+
+    @property
+    def uses_conduction_switch(self) -> bool:
+        """Each particle carries its own conduction coefficient alpha_u,i."""
+        return bool(self.conduction and self.conduction_switch != "constant")
+
+    @property
+    def uses_signal_velocity(self) -> bool:
+        """The force pass keeps each particle's signal velocity for a switch's decay time."""
+        return self.uses_cullen_dehnen or self.uses_conduction_switch
+
+    @property
+    def uses_switches(self) -> bool:
+        """A per-particle dissipation coefficient is advanced at the end of each step."""
+        return self.uses_alpha_switch or self.uses_conduction_switch
+
+    @property
+    def uses_velocity_gradient(self) -> bool:
+        """The density pass estimates the full velocity gradient (reconstruction, the Cullen & Dehnen switch)."""
+        return self.uses_reconstruction or self.uses_cullen_dehnen
 
     @property
     def uses_reconstruction(self) -> bool:
@@ -88,8 +118,12 @@ def configuration_constants(config: KernelConfig) -> dict[str, Any]:
         "USE_VISCOSITY": bool(config.viscosity),
         "USE_BALSARA": bool(config.balsara and config.viscosity),
         "USE_CONDUCTION": bool(config.conduction),
+        "USE_CONDUCTION_SWITCH": config.uses_conduction_switch,
+        "USE_SIGNAL_VELOCITY": config.uses_signal_velocity,
         "USE_COOLING": config.cooling != "none",
-        "USE_ALPHA_SWITCH": bool(config.alpha_switch and config.viscosity),
+        "USE_ALPHA_SWITCH": config.uses_alpha_switch,
+        "USE_CULLEN_DEHNEN": config.uses_cullen_dehnen,
+        "USE_VELOCITY_GRADIENT": config.uses_velocity_gradient,
         "USE_RECONSTRUCTION": config.uses_reconstruction,
         "USE_THERMAL_TIMESTEP": bool(config.thermal_timestep),
         "USE_ENERGY_FLOOR": bool(config.energy_floor),

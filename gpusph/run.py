@@ -139,6 +139,7 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
     snapshot_parameters = {"Scene": scene, "Backend": sim.backend.name, "Device": sim.backend.device,
                            "Precision": sim.backend.precision, "Gamma": setup.parameters.gamma,
                            "ArtificialViscosityAlpha": setup.parameters.alpha, "Kernel": setup.parameters.kernel,
+                           "ViscositySwitch": setup.parameters.viscosity_switch,
                            "Formulation": sim.scheme.DESCRIPTION}
     rows = [sim.initial.row()]
     snapshots = []

@@ -30,8 +30,9 @@ from .grid import Domain, HashGrid, level_count
 from .host import host_binding
 from .physics import kernels
 from .physics.gravity import SOFTENING_SUPPORT
+from .physics.conduction import CONDUCTION_SWITCHES
 from .physics.cooling import COOLING_FUNCTIONS
-from .physics.viscosity import VISCOSITY_SWITCHES
+from .physics.viscosity import SWITCH_DEFAULTS, VISCOSITY_SWITCHES
 from .reduction import ReductionTree
 from .source import fields as table
 
@@ -63,16 +64,26 @@ class Parameters:
     gamma: float = _bounded(5.0 / 3.0, low=1.0, open_low=True)
     formulation: str = _bounded("entropy", choices=FORMULATIONS)  # see gpusph.physics.formulations
     alpha: float = _bounded(1.0, low=0.0)  # artificial viscosity (with a switch: each particle's starting value)
-    viscosity_switch: str = _bounded("constant", choices=VISCOSITY_SWITCHES)  # morris-monaghan: time-dependent
-    alpha_min: float = _bounded(0.1, low=0.0)
+    # morris-monaghan: time-dependent alpha_i (Morris & Monaghan 1997); cullen-dehnen: the shock indicator and
+    # shear limiter of Cullen & Dehnen (2010) (physics.viscosity)
+    viscosity_switch: str = _bounded("constant", choices=VISCOSITY_SWITCHES)
+    alpha_min: float | None = _bounded(None, low=0.0)  # None: the switch's own (SWITCH_DEFAULTS)
     alpha_max: float = 2.0
-    alpha_decay: float = _bounded(0.2, low=0.0, open_low=True)  # l of tau = h / (l c), h the support radius
+    # l of the decay time tau = h / (l c) (morris-monaghan) or h / (l v_sig) (cullen-dehnen), h the support
+    # radius; None: the switch's own
+    alpha_decay: float | None = _bounded(None, low=0.0, open_low=True)
     # the viscosity sees the velocity jump left at the pair midpoint by slope-limited linear reconstruction
     # (Frontiere et al. 2017, Rosswog 2020; see physics.reconstruction) instead of the raw difference
     viscosity_reconstruction: bool = False
     reconstruction_residual: float = _bounded(0.0, low=0.0, high=1.0)  # the fraction of the jump always left
     conduction: bool = False  # artificial conduction of Price (2008)
-    alpha_u: float = _bounded(1.0, low=0.0)  # its strength
+    alpha_u: float = _bounded(1.0, low=0.0)  # its strength (with the switch: each particle's starting value)
+    # laplacian: alpha_u,i from Price's (2008) laplacian-u source, limited where the viscosity switch sees a
+    # shock (physics.conduction)
+    conduction_switch: str = _bounded("constant", choices=CONDUCTION_SWITCHES)
+    alpha_u_min: float = _bounded(0.0, low=0.0)
+    alpha_u_max: float = _bounded(1.0, low=0.0)
+    conduction_beta: float = _bounded(1.0, low=0.0)  # the strength of the switch's source
     # none | floor (du/dt = -(u - cooling_u_floor) / cooling_time, solved exactly)
     cooling: str = _bounded("none", choices=("none", *COOLING_FUNCTIONS))
     cooling_u_floor: float = _bounded(0.0, low=0.0)
@@ -136,8 +147,15 @@ class Parameters:
                 raise UserError(f"{f.name} must be {bound} (got {value})")
         if self.limiter_factor & (self.limiter_factor - 1):
             raise UserError(f"limiter_factor must be a power of two or 0 (got {self.limiter_factor})")
-        if self.alpha_min > self.alpha_max:
-            raise UserError(f"need alpha_min <= alpha_max (got {self.alpha_min} > {self.alpha_max})")
+        if self.alpha_u_min > self.alpha_u_max:
+            raise UserError(f"need alpha_u_min <= alpha_u_max (got {self.alpha_u_min} > {self.alpha_u_max})")
+        if self.switch_value("alpha_min") > self.alpha_max:
+            raise UserError(f"need alpha_min <= alpha_max (got {self.switch_value('alpha_min')} > {self.alpha_max})")
+
+    def switch_value(self, name: str) -> float:
+        """alpha_min or alpha_decay: the value given, else the viscosity switch's own."""
+        value = getattr(self, name)
+        return SWITCH_DEFAULTS[self.viscosity_switch][name] if value is None else value
 
     def neighbour_number(self, dim: int) -> float:
         """The weighted neighbour number N_ngb = V_d h^d rho / m: the given one, else the kernel's default."""
@@ -159,8 +177,9 @@ class Parameters:
     def kernel_config(self, domain: Domain) -> KernelConfig:
         config = KernelConfig(dim=domain.dim, periodic=tuple(bool(p) for p in domain.periodic), kernel=self.kernel,
                               viscosity=self.viscosity, balsara=self.balsara, formulation=self.formulation,
-                              conduction=self.conduction, cooling=self.cooling,
-                              alpha_switch=self.viscosity_switch != "constant",
+                              conduction=self.conduction, conduction_switch=self.conduction_switch,
+                              cooling=self.cooling,
+                              viscosity_switch=self.viscosity_switch,
                               reconstruction=self.viscosity_reconstruction,
                               individual_steps=self.time_steps == "individual",
                               grid_levels=self.grid_levels_in(domain.dim) > 1, gravity=self.gravity)
@@ -282,6 +301,7 @@ class Simulation:
         rows.set(**{name: getattr(parameters, name) for name, _, _ in table.REAL_PARAMETERS
                     if getattr(parameters, name, None) is not None})
         rows.set(thermal_courant=parameters.thermal_courant_of(self.scheme),
+                 alpha_min=parameters.switch_value("alpha_min"), alpha_decay=parameters.switch_value("alpha_decay"),
                  m_sph=n_ngb * float(np.mean(particles.mass)),
                  eta_crit=(kernels.UNIT_BALL_VOLUME[dim] / n_ngb) ** (1.0 / dim),
                  box_x=[s if s > 0 else 1.0 for s in domain.size])
@@ -302,7 +322,8 @@ class Simulation:
         self._check_inside(pos)
         initial = {"pos": pos, "vel": particles.vel, "vel_pred": particles.vel, "mass": particles.mass,
                    "thermal": particles.entropy, "thermal_pred": particles.entropy, "h": particles.h,
-                   "ids": particles.ids, "alpha_visc": np.full(n, parameters.alpha), "balsara": np.ones(n)}
+                   "ids": particles.ids, "alpha_visc": np.full(n, parameters.alpha), "balsara": np.ones(n),
+                   "alpha_cond": np.full(n, parameters.alpha_u)}
         for name, f in table.FIELDS.items():
             if f.size != table.PER_PARTICLE or f.role == table.GRID:
                 continue
@@ -364,6 +385,8 @@ class Simulation:
             be.copy_into(self.arrays["thermal"], thermal)
             be.copy_into(self.arrays["thermal_pred"], thermal)
             self.compute_forces()
+        if self.config.uses_cullen_dehnen:
+            self.launches("alpha_switch_start", n)
         self.last = self._reduce(step=0, dt=0.0)
         self.initial = self.last
 
@@ -521,8 +544,8 @@ class Simulation:
         self.compute_forces()
         with self._phase("integrate"):
             self.launches("kick", self.n)
-            if self.config.alpha_switch:
-                self.launches("alpha_switch", self.n)
+            if self.config.uses_switches:
+                self.launches("dissipation_switches", self.n)
         self.time += dt
         self.step_count += 1
         self.updates += self.n

@@ -38,3 +38,23 @@ def test_bench_rejects_bad_lists():
     result = subprocess.run([sys.executable, "-m", "gpusph", "bench", "throughput", "--backend", "cupy"],
                             capture_output=True, text=True)
     assert result.returncode == 2 and "not one of" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_defaults_bench_marks_each_scenes_front(monkeypatch):
+    """The candidate-defaults sweep on a tiny Sod tube: every candidate runs, its settings reach the run, and
+    each scene's Pareto front is marked; the KH history metric is the fitted rate against the linear one."""
+    from gpusph.bench import accuracy
+
+    monkeypatch.setattr(accuracy, "DEFAULT_SCENES", (("sod", 1, (40,), "L1_density"),))
+    records = accuracy.run_defaults("taichi", "cpu", "f64", log=lambda *_: None)
+    assert [r["candidate"] for r in records] == [name for name, _ in accuracy.DEFAULT_CANDIDATES]
+    assert "n_neighbours=6.0" in records[2]["settings"]
+    assert all(r["error"] > 0 for r in records) and any(r["on_front"] for r in records)
+    front = [(r["wall_s"], r["error"]) for r in records if r["on_front"]]
+    for r in records:  # nothing off the front beats a point on it in both time and error
+        if not r["on_front"]:
+            assert any(t <= r["wall_s"] and e <= r["error"] for t, e in front)
+    times = [0.02 * k for k in range(16)]
+    history = [(t, {"mode_amplitude": 0.01 * 2.0 ** (10 * t)}) for t in times]
+    kh = accuracy.history_metrics("kh", {"history": history, "metrics": {"linear_growth_rate": 10 * 0.6931}})
+    assert kh["growth_rate_error"] == pytest.approx(10 * 0.693147 / (10 * 0.6931) - 1, abs=1e-6)

@@ -38,7 +38,9 @@ import independent
 TIGHT = dict(h_tolerance=1e-10, h_accept=0.0)
 SCENES = {
     "sod": (1, 160, 0.04, [], (-1.0, 0.0, 0.0), dict(gamma=1.4)),
-    "gresho": (2, 16, 0.04, [], (0.0, 0.0, 0.0), dict(gamma=5.0 / 3.0, balsara=True)),
+    # the cubic spline with constant alpha: the independent reference's kernel and viscosity
+    "gresho": (2, 16, 0.04, ["kernel=cubic", "n_neighbours=15", "viscosity_switch=constant", "alpha=1"],
+               (0.0, 0.0, 0.0), dict(gamma=5.0 / 3.0, balsara=True)),
     "sod3d": (3, 16, 0.1, ["ic=lattice", "width=12"], (-1.0, 0.0, 0.0), dict(gamma=1.4)),
 }
 

@@ -1,17 +1,18 @@
 """The Gresho-Chan vortex scene: the initial state is the exact steady solution, and L1(v_phi) falls with n.
 
-Measured at t = 1 (f64, lattice, alpha = 1 with the Balsara switch: the scene's defaults; Warp and Taichi agree
-to 1e-10), particle-mean L1 of v_phi over 0.02 < r < 0.6:
+Measured at t = 1 (f64, lattice, the scene's defaults: Wendland C4 with 60 neighbours, the Cullen & Dehnen
+switch from alpha = 0 with the Balsara factor; Warp and Taichi agree to 1e-12), particle-mean L1 of v_phi over
+0.02 < r < 0.6:
 
-    n =  16:  0.229538 (peak binned v_phi 0.2835)      n =  32:  0.199603 (peak 0.3863)
-    (demo: n = 64: 0.161, n = 128: 0.145)
+    n =  16:  0.123139 (peak binned v_phi 0.9192)      n =  32:  0.060196 (peak 0.8290)
+    (the cubic spline with constant alpha = 1 and Balsara, the earlier defaults: 0.2295 and 0.1996)
 
-The exact solution is the steady initial state (L1 = 0, peak 1). Standard SPH converges slowly here (the E0 error
-of 15 neighbours), and the particle noise is chaotic: a tiny change in the step sequence (e.g. writing snapshots
-every 0.25, which splits the steps to land on those times, or the engine's h-iteration acceptance rule) moves L1
-at n = 32 by 3% (0.1938 against 0.1996, both measured; a 1e-13 perturbation of the initial positions, another
-device's round-off, by 3e-7). Bounds: windows of +-5% about the measured L1; the initial state's balance of
-forces against its exact value within 1.3x the measured error.
+The exact solution is the steady initial state (L1 = 0, peak 1). The binned peak is not monotone in n: at
+n = 16 the 60-neighbour kernel spans the whole inner vortex and smooths the kink at r = 0.2 into the bins
+around it. The particle noise is chaotic: a tiny change in the step sequence (e.g. writing snapshots every
+0.25, which splits the steps to land on those times) moves L1 by a few per cent. Bounds: windows of +-5% about
+the measured L1; the initial state's balance of forces (with the cubic spline) against its exact value within
+1.3x the measured error.
 """
 
 import numpy as np
@@ -55,8 +56,7 @@ def test_gresho_initial_state_is_in_equilibrium(target, tmp_path):
 def test_gresho_l1_falls_with_resolution(target):
     coarse = gresho(target, 16)
     fine = gresho(target, 32)
-    assert abs(coarse["L1_vphi"] - 0.229538) <= 0.05 * 0.229538  # exact 0 (a steady state)
-    assert abs(fine["L1_vphi"] - 0.199603) <= 0.05 * 0.199603
-    assert 0.82 < fine["L1_vphi"] / coarse["L1_vphi"] < 0.92  # measured 0.870
-    assert fine["vphi_peak"] > coarse["vphi_peak"]
-    assert abs(fine["vphi_peak"] - 1.0) <= 1.05 * (1.0 - 0.3863)  # exact 1
+    assert abs(coarse["L1_vphi"] - 0.123139) <= 0.05 * 0.123139  # exact 0 (a steady state)
+    assert abs(fine["L1_vphi"] - 0.060196) <= 0.05 * 0.060196
+    assert 0.44 < fine["L1_vphi"] / coarse["L1_vphi"] < 0.54  # measured 0.489: first order in n
+    assert abs(fine["vphi_peak"] - 1.0) <= 1.05 * (1.0 - 0.8290)  # exact 1

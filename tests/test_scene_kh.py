@@ -1,17 +1,19 @@
 """The Kelvin-Helmholtz scene at low resolution: the initial state, and the growth of the seeded mode.
 
 Measured at n = 48 (f64, Warp and Taichi agree to 1e-12; the scene's defaults: Wendland C4 with 40
-neighbours, Morris-Monaghan viscosity switch), mode amplitude M (McNally et al. 2012) at t = 0, 0.5, 1.5:
+neighbours, the Cullen & Dehnen switch from alpha = 0), mode amplitude M (McNally et al. 2012) at t = 0, 0.5,
+1.5:
 
-    smooth, no conduction (4050 particles):  0.0100  0.005721  0.011302   (the seed first dephases, then grows)
-    sharp,  no conduction (3928 particles):  0.0100  0.007126  0.010932   (suppressed)
-    sharp,  conduction    (3928 particles):  0.0100  0.008618  0.026073   (conduction lets it grow)
+    smooth, no conduction (4050 particles):  0.0100  0.009064  0.079929   (the seed first dephases, then grows)
+    sharp,  no conduction (3928 particles):  0.0100  0.018075  0.087909
+    sharp,  conduction    (3928 particles):  0.0100  0.021207  0.116438   (conduction lets it grow faster)
 
-with energy errors 5.3e-7, 2.70e-5, 1.54e-5. At this resolution (h ~ 2 L) the smooth layer grows far slower than
-its linear rate 2.82 (ln M rises by 0.68 from t = 0.5 to 1.5; the README gives the growth against resolution,
-from GPU runs), so there is no analytic target here: the bounds are windows of +-3% about these deterministic
-values (a 1e-13 perturbation of the initial positions, another device's round-off, moves them by < 2e-9; a
-neighbour number 10% larger by 4.5%), and the energy error (exact: 0) at most 1.3x the measured one.
+with energy errors 5.21e-6, 5.84e-5, 4.22e-5. (With the Morris & Monaghan switch, the earlier default, M(1.5)
+was 0.0113, 0.0109 and 0.0261: its noise-fed alpha suppressed the sharp contact's mode.) At this resolution
+the smooth layer's fitted rate is not yet its linear 2.82 (the README gives the growth against resolution),
+so there is no analytic target here: the bounds are windows of +-3% about these deterministic values (a 1e-13
+perturbation of the initial positions, another device's round-off, moves them by < 2e-9), and the energy
+error (exact: 0) at most 1.3x the measured one.
 """
 
 import numpy as np
@@ -47,9 +49,9 @@ def mode_amplitudes(target, settings):
 
 
 @pytest.mark.parametrize("settings, expected, energy", [
-    (["interface=smooth"], (0.005721, 0.011302), 5.3e-7),
-    (["interface=sharp"], (0.007126, 0.010932), 2.70e-5),
-    (["interface=sharp", "conduction=true"], (0.008618, 0.026073), 1.54e-5),
+    (["interface=smooth"], (0.009064, 0.079929), 5.21e-6),
+    (["interface=sharp"], (0.018075, 0.087909), 5.84e-5),
+    (["interface=sharp", "conduction=true"], (0.021207, 0.116438), 4.22e-5),
 ])
 def test_kh_mode_growth(target, settings, expected, energy):
     amplitudes, summary = mode_amplitudes(target, settings)

@@ -17,7 +17,7 @@ case "$1" in
         for spec in "f32 1e6,1e7" "f64 1e6"; do
           set -- $spec
           (cd "$dir" && PYTHONPATH=/tmp/site:$dir python -m gpusph bench throughput --device cuda --backend "$backend" \
-             --precision "$1" --n "$2" --steps 30 --out "$OUT/$code-$backend-$1") 2>&1 | grep -v "^\[Taichi\]" | grep "N="
+             --precision "$1" --n "$2" --steps 30 --out "$OUT/$code-$backend-$1") 2>&1 | grep -E "^\| (warp|taichi) "
         done
       done
     done ;;

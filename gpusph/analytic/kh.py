@@ -164,7 +164,13 @@ def mode_amplitude(pos: np.ndarray, vel: np.ndarray, volume: np.ndarray, wavelen
     return float(2.0 * np.hypot(s / d, c / d))
 
 
-def fit_growth_rate(times, amplitudes, low: float, high: float) -> tuple[float, int]:
+# The fit window of ln M(t) for the smooth setup: from 1.5x the seeded amplitude (past the initial dephasing of
+# the perturbation, not an eigenmode) to 0.04: the linear theory holds while the layer's displacement M / sigma
+# stays well below its width L = 0.025 (M = 0.04 is a displacement of 0.014 = 0.6 L at sigma = 2.82).
+FIT_LOW, FIT_HIGH = 0.015, 0.04
+
+
+def fit_growth_rate(times, amplitudes, low: float = FIT_LOW, high: float = FIT_HIGH) -> tuple[float, int]:
     """Least-squares slope of ln M(t) over the samples with low <= M <= high (the linear phase, after the
     seeded perturbation's transient and before saturation), and how many samples it used (nan with fewer
     than 3)."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import itertools
 
+from ..analytic import kh as kh_solution
 from ..io.diagnostics import atomic_path
 from ..run import run_scene
 from ..scenes import SCENES
@@ -25,6 +26,75 @@ OPTIONAL_SWEEPS = [  # scenes that exist once their modules are registered
     ("sedov", 3, (16, 24), "shock_radius_error", ({"time_steps": "global"}, {"time_steps": "individual"})),
     ("gresho", 2, (32, 64), "L1_vphi", ({},)),
 ]
+
+
+# candidate defaults, each run on every scene below on top of the scene's own defaults ("{n_neighbours}": the
+# candidate's neighbour number in the scene's dimension). A default is taken where it is on the Pareto front
+# of every scene, not where it helps one scene at another's cost.
+DEFAULT_CANDIDATES = (
+    ("defaults", ()),
+    ("cullen-dehnen", ("viscosity_switch=cullen-dehnen", "alpha=0")),
+    ("cullen-dehnen, wendland_c4", ("viscosity_switch=cullen-dehnen", "alpha=0", "kernel=wendland_c4",
+                                    "n_neighbours={n_neighbours}")),
+)
+# Wendland C4 with about 2.7 times the cubic spline's neighbours in 2D and 3D (Dehnen & Aly 2012 run it with
+# 200 and more in 3D: no pairing instability), a little more than its default in 1D
+CANDIDATE_NEIGHBOURS = {1: 6.0, 2: 60.0, 3: 200.0}
+# (scene, dim, resolutions, the metric on the error axis)
+DEFAULT_SCENES = (
+    ("sod", 1, (320, 640), "L1_density"),
+    ("sod", 3, (32, 48), "L1_density"),
+    ("sedov", 3, (24, 32), "shock_radius_error"),
+    ("noh", 2, (40, 80), "post_shock_density_error"),
+    ("gresho", 2, (32, 64), "L1_vphi"),
+    ("square", 2, (32, 64), "interface_displacement"),
+    ("kh", 2, (64, 128), "growth_rate_error"),
+)
+
+
+def history_metrics(scene: str, summary) -> dict:
+    """Metrics of a run's history rather than its end: Kelvin-Helmholtz's fitted growth rate of the mode
+    amplitude (``analytic.kh.fit_growth_rate``) against the linear one."""
+    if scene != "kh":
+        return {}
+    times = [t for t, _ in summary["history"]]
+    sigma, used = kh_solution.fit_growth_rate(times, [m["mode_amplitude"] for _, m in summary["history"]])
+    linear = summary["metrics"]["linear_growth_rate"]
+    return {"growth_rate": sigma, "fit_points": used, "growth_rate_error": sigma / linear - 1.0}
+
+
+def run_defaults(backend: str = "taichi", device: str = "cpu", precision: str = "f32", quick: bool = False,
+                 log=print) -> list[dict]:
+    """Every candidate default on every scene of ``DEFAULT_SCENES``: error and wall time side by side, and
+    whether the run is on its scene's Pareto front (``on_front``)."""
+    records = []
+    for scene, dim, ns, metric in DEFAULT_SCENES:
+        if scene not in SCENES:
+            continue
+        subset = []
+        for (name, settings), n in itertools.product(DEFAULT_CANDIDATES, ns[:1] if quick else ns):
+            chosen = [s.format(n_neighbours=CANDIDATE_NEIGHBOURS[dim]) for s in settings]
+            result = run_scene(scene, dim=dim, n=n, backend=backend, device=device, precision=precision,
+                               settings=chosen, progress=False)
+            summary = result.summary
+            metrics = {**summary.get("metrics", {}), **history_metrics(scene, summary)}
+            error = metrics.get(metric)
+            if error is not None and error != error:  # a growth rate with too few points in its window
+                error = None
+            record = {"scene": scene, "dim": dim, "n": n, "n_particles": summary["n_particles"],
+                      "candidate": name, "settings": " ".join(chosen), "backend": backend, "device": device,
+                      "precision": precision, "metric": f"|{metric}|",
+                      "error": abs(error) if error is not None else None, "wall_s": summary["loop_s"],
+                      "energy_error": summary["energy_error"], "metrics": metrics}
+            subset.append(record)
+            shown = "-" if record["error"] is None else f"{record['error']:.3e}"
+            log(f"{scene} {dim}D n={n} {name}: {metric} = {shown} in {record['wall_s']:.2f} s")
+        timed = [r for r in subset if r["error"] is not None]
+        front = {id(timed[k]) for k in pareto_front([(r["wall_s"], r["error"]) for r in timed])}
+        for r in subset:
+            r["on_front"] = id(r) in front
+        records.extend(subset)
+    return records
 
 
 def sweeps(quick: bool = False):

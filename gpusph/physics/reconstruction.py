@@ -50,6 +50,12 @@ def corrected_gradient_row(row_sums, c_x, c_y, c_z, rho):
 
 
 @shared
+def gradient_trace(row_x, row_y, row_z):
+    """div v = tr G from the rows of the velocity gradient (unused dimensions' rows are zero)."""
+    return row_x[0] + row_y[1] + row_z[2]
+
+
+@shared
 def slope_limiter(slope_i, slope_j):
     """Phi = 4 A / (1 + A)^2 with A = slope_i / slope_j, written symmetrically as 4 s_i s_j / (s_i + s_j)^2
     (at most 1; zero for slopes of opposite sign or when both vanish)."""

@@ -7,9 +7,13 @@ The initial state is the exact steady solution, so every later state is compared
 
 Initial conditions: a square lattice (``ic=lattice``, default) or a relaxed periodic glass tile
 (``ic=glass``) repeated over the box. The lattice is the default because the code's 2D glass tiles still
-scatter in density, hence in pressure, and the vortex does no better on them. The Balsara (1995) switch is on
-by default here (``--set balsara=false`` for plain alpha = 1 viscosity): the shear of the vortex is not a
-shock, and the switch keeps the viscosity out of it (measured L1 errors: docs/results.md, "Scenes"). The
+scatter in density, hence in pressure, and the vortex does no better on them. The vortex is a shear flow, not
+a shock, and the defaults here are the most accurate for their cost that ``gpusph bench accuracy --defaults``
+measured: the Cullen & Dehnen (2010) switch starting from alpha = 0 (with the Balsara factor on top) keeps the
+viscosity out of the shear, and the Wendland C4 kernel with 60 neighbours (no pairing instability, Dehnen &
+Aly 2012) cuts the zeroth-order error of the pressure gradient that dominates with 15 (the cubic spline with
+constant alpha: ``--set kernel=cubic --set n_neighbours=15 --set viscosity_switch=constant --set alpha=1``;
+measured L1 errors of both: docs/results.md, "Dissipation switches and defaults"). The
 default end time t = 1 is SWIFT's (GreshoVortex_2D); Springel (2010) and Hopkins (2015) also show t = 3
 (``--t-end 3``).
 
@@ -36,7 +40,8 @@ RESOLUTION_HELP = "particles per unit length of the box (default 64; for ic=glas
 DIMS = (2,)
 DEFAULT_N = {2: 64}
 SETTINGS = {"p0": 5.0, "ic": "lattice", "glass_tile": 16, "r_min": 0.02, "r_max": 0.6}
-DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "balsara": True}
+DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "balsara": True, "viscosity_switch": "cullen-dehnen", "alpha": 0.0,
+                      "kernel": "wendland_c4", "n_neighbours": 60.0}
 GLASS_TILE = 16  # the tile (particles per side) that glass_tile = 0 stands for
 CENTRE = (0.5, 0.5)
 

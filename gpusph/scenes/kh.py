@@ -46,10 +46,12 @@ SETTINGS = {"interface": "smooth", "rho_1": 1.0, "rho_2": 2.0, "v_1": 0.5, "v_2"
             "smoothing": 0.025, "amplitude": 0.01, "wavelength": 0.5, "seed_width": 0.0}
 # Wendland C4 with 40 neighbours (Dehnen & Aly 2012: the Wendland kernels take large neighbour numbers
 # without pairing): with fewer neighbours the particle noise diffuses the shear layer, and with the cubic
-# spline's 15 the seeded mode does not grow at all. The Morris & Monaghan (1997) switch keeps alpha = 1 out of
-# the shear, which a constant alpha = 1 damps. Measured growth rates: docs/results.md, "Kelvin-Helmholtz".
+# spline's 15 the seeded mode does not grow at all. The Cullen & Dehnen (2010) switch, from alpha = 0, keeps
+# the viscosity out of the shear (its limiter), which a constant alpha = 1 damps and the Morris & Monaghan
+# (1997) switch, fed by the particle noise's div v, still slows. Measured growth rates: docs/results.md,
+# "Kelvin-Helmholtz" and "Dissipation switches and defaults".
 DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "kernel": "wendland_c4", "n_neighbours": 40.0,
-                      "viscosity_switch": "morris-monaghan"}
+                      "viscosity_switch": "cullen-dehnen", "alpha": 0.0}
 
 
 def layer_width(s: dict) -> float:

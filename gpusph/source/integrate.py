@@ -42,7 +42,35 @@ def kick(i, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, para
     closing_kick(i, params[P_HALF_DT], vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, params)
 
 
+@loop
+def advance_switches(i, dt, alpha_visc, div_v, h, c_sound, grad_vx, grad_vy, grad_vz, div_v_previous, shock_limiter,
+                     v_signal, alpha_cond, laplace_u, alpha_visc_ngb, rho, pressure, params):
+    """Advance particle i's dissipation coefficients over its step dt. Viscosity: Cullen & Dehnen (2010) from
+    the change of the velocity gradient's trace over the step, or Morris & Monaghan (1997) from the SPH
+    div v. Conduction: Price's (2008) laplacian-u switch with the shock limiter (``physics.conduction``)."""
+    if static(USE_ALPHA_SWITCH):
+        if static(USE_CULLEN_DEHNEN):
+            div_now = gradient_trace(grad_vx[i], grad_vy[i], grad_vz[i])
+            alpha_visc[i] = cullen_dehnen_alpha(alpha_visc[i], div_now, div_v_previous[i], shock_limiter[i], h[i],
+                                                v_signal[i], dt, params)
+            div_v_previous[i] = div_now
+        else:
+            alpha_visc[i] = switched_alpha(alpha_visc[i], div_v[i], h[i], c_sound[i], dt, params)
+    if static(USE_CONDUCTION_SWITCH):
+        u_i = pressure[i] / ((params[P_GAMMA] - real(1.0)) * rho[i])
+        alpha_cond[i] = switched_alpha_u(alpha_cond[i], laplace_u[i], u_i, h[i], v_signal[i], alpha_visc_ngb[i], dt,
+                                         params)
+
+
 @launch
-def alpha_switch(i, alpha_visc, div_v, h, c_sound, params):
-    """Advance each particle's viscosity coefficient over the step (Morris & Monaghan 1997)."""
-    alpha_visc[i] = switched_alpha(alpha_visc[i], div_v[i], h[i], c_sound[i], params[P_DT], params)
+def dissipation_switches(i, alpha_visc, div_v, h, c_sound, grad_vx, grad_vy, grad_vz, div_v_previous, shock_limiter,
+                         v_signal, alpha_cond, laplace_u, alpha_visc_ngb, rho, pressure, params):
+    """Advance each particle's dissipation coefficients over the step."""
+    advance_switches(i, params[P_DT], alpha_visc, div_v, h, c_sound, grad_vx, grad_vy, grad_vz, div_v_previous,
+                     shock_limiter, v_signal, alpha_cond, laplace_u, alpha_visc_ngb, rho, pressure, params)
+
+
+@launch
+def alpha_switch_start(i, grad_vx, grad_vy, grad_vz, div_v_previous):
+    """Cullen & Dehnen (2010): the first step's change of div v is measured from the initial conditions'."""
+    div_v_previous[i] = gradient_trace(grad_vx[i], grad_vy[i], grad_vz[i])

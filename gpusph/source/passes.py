@@ -97,7 +97,8 @@ def density_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure,
                  grad_vx, grad_vy, grad_vz, status, cell_start, cell_end, params, iparams):
     """Pass 1: solve the Springel & Hernquist (2002) constraint V_d h^d rho = M_sph for h_i (Newton-Raphson
     kept inside a bisection bracket), then the formulation's end of the pass (rho_i, f_i, P_i, c_i, ...) and,
-    where on, the Balsara factor and the velocity gradient of the viscosity's reconstruction."""
+    where on, the Balsara factor and the velocity gradient (of the viscosity's reconstruction and the Cullen &
+    Dehnen switch)."""
     m_sph = params[P_M_SPH]
     tolerance = params[P_H_TOLERANCE] * m_sph
     h_reach = params[P_H_REACH]
@@ -152,7 +153,7 @@ def density_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure,
     if static(USE_BALSARA):
         gradients = velocity_gradient_sums(i, h_i, pos, vel_pred, mass, cell_start, cell_end, params, iparams)
         balsara[i] = balsara_switch(gradients[0] / rho_i, gradients[1] / rho_i, p_c[1], h_i)
-    if static(USE_RECONSTRUCTION):
+    if static(USE_VELOCITY_GRADIENT):
         velocity_gradient_rows(i, h_i, rho_i, pos, vel_pred, mass, grad_vx, grad_vy, grad_vz, cell_start, cell_end,
                                params, iparams)
 
@@ -161,13 +162,16 @@ def density_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure,
 @active
 @launch
 def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c_sound, force_factor, balsara,
-               alpha_visc, grad_vx, grad_vy, grad_vz, accel, thermal_rate, dt_local, dt_thermal, div_v, time_bin,
-               ngb_bin, ngb_bin_min, cell_start, cell_end, params, iparams):
+               alpha_visc, grad_vx, grad_vy, grad_vz, accel, thermal_rate, dt_local, dt_thermal, div_v, shock_limiter,
+               v_signal, alpha_cond, laplace_u, alpha_visc_ngb, time_bin, ngb_bin, ngb_bin_min, cell_start, cell_end,
+               params, iparams):
     """Pass 2: the formulation's accelerations with the Monaghan (1997) signal-velocity viscosity, the thermal
     variable's rate and the Courant time step, over all j with r_ij < max(h_i, h_j). Every pair term is the
     same floating-point expression seen from i and from j, so the sum of m_i a_i vanishes to round-off. The
     velocity divergence rho_i div v_i = -sum_j m_j w_ij dW_ij(h_i)/dr comes for free (it predicts h); with
-    individual time steps, so do the deepest and the shallowest bin among the neighbours (the limiter's)."""
+    individual time steps, so do the deepest and the shallowest bin among the neighbours (the limiter's); with
+    the Cullen & Dehnen (2010) switch, its shear limiter and signal velocity; with the conduction switch,
+    laplacian u and the neighbours' largest alpha."""
     x_i = pos[i]
     v_i = vel_pred[i]
     h_i = h[i]
@@ -184,7 +188,7 @@ def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c
     gx_i = vec3(real(0.0), real(0.0), real(0.0))
     gy_i = vec3(real(0.0), real(0.0), real(0.0))
     gz_i = vec3(real(0.0), real(0.0), real(0.0))
-    if static(USE_RECONSTRUCTION):
+    if static(USE_VELOCITY_GRADIENT):
         gx_i = grad_vx[i]
         gy_i = grad_vy[i]
         gz_i = grad_vz[i]
@@ -198,6 +202,15 @@ def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c
     gradient_norm_i = kernel_norm(h_inv_i) * h_inv_i  # dW/dr(r, h_i) = this * w'(r / h_i)
     deepest = int(0)
     shallowest = int(TICK_BITS + 1)
+    compressed = real(0.0)  # Cullen & Dehnen's rho_i R_i = sum_j sign(div v_j) m_j W_ij, i itself included
+    v_signal_i = c_i
+    laplace = real(0.0)
+    alpha_cond_i = real(0.0)
+    visc_ngb = alpha_visc_i
+    if static(USE_CONDUCTION_SWITCH):
+        alpha_cond_i = alpha_cond[i]
+    if static(USE_CULLEN_DEHNEN):
+        compressed = divergence_sign(gradient_trace(gx_i, gy_i, gz_i)) * mass[i] * kernel_w(real(0.0))
     for j in neighbours(x_i, fmax(h_i, LEVEL_REACH)):
         d = separation(x_i, pos[j], params)
         r2 = dot(d, d)
@@ -238,10 +251,23 @@ def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c
             if static(USE_CONDUCTION):
                 rho_j = rho[j]
                 p_j = pressure[j]
-                heating += m_j * conduction_pair(params[P_ALPHA_U], p_i / ((gamma - real(1.0)) * rho_i),
+                alpha_u_ij = params[P_ALPHA_U]
+                if static(USE_CONDUCTION_SWITCH):
+                    alpha_u_ij = real(0.5) * (alpha_cond_i + alpha_cond[j])
+                    laplace += m_j * laplacian_pair(p_i / ((gamma - real(1.0)) * rho_i),
+                                                    p_j / ((gamma - real(1.0)) * rho_j), rho_j, dw_mean, r_inv)
+                    if static(USE_ALPHA_SWITCH):
+                        visc_ngb = fmax(visc_ngb, alpha_visc[j])
+                heating += m_j * conduction_pair(alpha_u_ij, p_i / ((gamma - real(1.0)) * rho_i),
                                                  p_j / ((gamma - real(1.0)) * rho_j), p_i, p_j,
                                                  real(0.5) * (rho_i + rho_j), dw_mean)
             acc = acc - d * (m_j * pair * r_inv)
+            if static(USE_SIGNAL_VELOCITY):
+                v_signal_i = fmax(v_signal_i, real(0.5) * (c_i + c_j) - fmin(w_ij, real(0.0)))
+            if static(USE_CULLEN_DEHNEN):
+                if r2 < h_i * h_i:
+                    div_j = gradient_trace(grad_vx[j], grad_vy[j], grad_vz[j])
+                    compressed += divergence_sign(div_j) * m_j * kernel_w(r * h_inv_i)
             if static(USE_INDIVIDUAL_STEPS):
                 deepest = fmax(deepest, time_bin[j])
                 shallowest = fmin(shallowest, time_bin[j])
@@ -255,6 +281,14 @@ def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c
     if static(USE_THERMAL_TIMESTEP):
         dt_thermal[i] = thermal_timestep(thermal_pred[i], rate_i, params[P_THERMAL_COURANT])
     div_v[i] = divergence / rho_i
+    if static(USE_CULLEN_DEHNEN):
+        shock_limiter[i] = shear_limiter(gradient_trace(gx_i, gy_i, gz_i), shear_squared(gx_i, gy_i, gz_i),
+                                         kernel_norm(h_inv_i) * compressed / rho_i)
+    if static(USE_SIGNAL_VELOCITY):
+        v_signal[i] = v_signal_i
+    if static(USE_CONDUCTION_SWITCH):
+        laplace_u[i] = laplace
+        alpha_visc_ngb[i] = visc_ngb
 
 
 # ------------------------------------------------------------------------------------------------ diagnostics

@@ -59,13 +59,14 @@ def drift(i, pos, vel, vel_pred, accel, thermal_pred, thermal_rate, h, div_v, rh
 @active
 @launch
 def close_step(i, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, alpha_visc, div_v, h, c_sound,
-               tick_begin, tick_end, params):
+               grad_vx, grad_vy, grad_vz, div_v_previous, shock_limiter, v_signal, alpha_cond, laplace_u,
+               alpha_visc_ngb, pressure, tick_begin, tick_end, params):
     """The closing half kick of an active particle's step, with its new forces: v and the thermal variable are
-    then those of the current time; the viscosity switch is advanced over the step."""
+    then those of the current time; the dissipation switches are advanced over the step."""
     dt = real(tick_end[i] - tick_begin[i]) * params[P_TICK_TIME]
     closing_kick(i, real(0.5) * dt, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, params)
-    if static(USE_ALPHA_SWITCH):
-        alpha_visc[i] = switched_alpha(alpha_visc[i], div_v[i], h[i], c_sound[i], dt, params)
+    advance_switches(i, dt, alpha_visc, div_v, h, c_sound, grad_vx, grad_vy, grad_vz, div_v_previous, shock_limiter,
+                     v_signal, alpha_cond, laplace_u, alpha_visc_ngb, rho, pressure, params)
     tick_begin[i] = tick_end[i]
 
 
@@ -113,11 +114,13 @@ def open_step(i, vel, accel, thermal, thermal_rate, rho, dt_local, dt_thermal, t
 @active
 @launch
 def close_and_open(i, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, alpha_visc, div_v, h, c_sound,
-                   dt_local, dt_thermal, time_bin, tick_begin, tick_end, ngb_bin, ngb_bin_min, limiter_signal, params,
+                   grad_vx, grad_vy, grad_vz, div_v_previous, shock_limiter, v_signal, alpha_cond, laplace_u,
+                   alpha_visc_ngb, pressure, dt_local, dt_thermal, time_bin, tick_begin, tick_end, ngb_bin, ngb_bin_min, limiter_signal, params,
                    iparams):
     """``close_step`` then ``open_step``, in one launch (a sub-step inside an interval)."""
     close_step(i, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, alpha_visc, div_v, h, c_sound,
-               tick_begin, tick_end, params)
+               grad_vx, grad_vy, grad_vz, div_v_previous, shock_limiter, v_signal, alpha_cond, laplace_u,
+               alpha_visc_ngb, pressure, tick_begin, tick_end, params)
     open_step(i, vel, accel, thermal, thermal_rate, rho, dt_local, dt_thermal, time_bin, tick_begin, tick_end,
               ngb_bin, ngb_bin_min, limiter_signal, params, iparams)
 
