@@ -158,7 +158,9 @@ def test_cli_writes_the_same_physics(target, tmp_path):
     command = [sys.executable, "-m", "gpusph", "run", "sod", "--dim", str(dim), "--n", str(n), "--t-end", str(t_end),
                "--snap-every", str(t_end / 2), "--out", str(tmp_path), "--backend", backend, "--device", device,
                "--quiet"] + [f"--set={key}={value}" for key, value in TIGHT.items()]
-    env = {**os.environ, "PYTHONPATH": os.path.dirname(os.path.dirname(os.path.abspath(gpusph.__file__)))}
+    root = os.path.dirname(os.path.dirname(os.path.abspath(gpusph.__file__)))
+    # this checkout first, then whatever path the caller's frameworks came from (wheels staged off-index)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
     done = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
     names = sorted(f for f in os.listdir(tmp_path) if f.startswith("snapshot_"))
