@@ -327,11 +327,11 @@ class Simulation:
         for name, f in table.FIELDS.items():
             if f.size != table.PER_PARTICLE or f.role == table.GRID:
                 continue
-            if name in initial:
+            used = table.compiled(f, self.config)
+            if name in initial and used:
                 self.arrays[name] = be.from_numpy(f.kind, initial[name])
             else:  # a field compiled out keeps a single row: no kernel reads it
-                rows_needed = n if f.when is None or getattr(self.config, f.when) else 1
-                self.arrays[name] = be.array(f.kind, rows_needed)
+                self.arrays[name] = be.array(f.kind, n if used else 1)
         self.arrays["active_block"] = be.array(table.INT, self.active_blocks + 1 if self.individual else 1)
         self.arrays["woken"] = be.array(table.INT, 1)
         carried = {name: table.FIELDS[name].kind for name in table.carried(self.config)}

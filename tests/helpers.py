@@ -18,6 +18,17 @@ def lattice_box(dim, cells, rho=1.0, pressure=1.0, gamma=5.0 / 3.0, box=1.0):
     return Particles(pos=pos, vel=np.zeros_like(pos), mass=mass, entropy=entropy, h=np.full(n, 2.0 * spacing)), domain
 
 
+def parameter_row(**values):
+    """The run-time parameter row ``params`` with the given entries (by name, as in REAL_PARAMETERS), zeros
+    elsewhere: for formulas that read it, on the NumPy binding."""
+    from gpusph.source.fields import PARAMETER_INDEX
+
+    row = np.zeros(PARAMETER_INDEX["N_PARAMS"])
+    for name, value in values.items():
+        row[PARAMETER_INDEX[f"P_{name.upper()}"]] = value
+    return row
+
+
 def make_sim(particles, domain, target, precision="f64", **parameters):
     backend, device = target
     return Simulation(particles, domain, Parameters(**parameters), backend=backend, device=device,

@@ -10,18 +10,14 @@ import pytest
 from gpusph.configuration import KernelConfig
 from gpusph.host import host_binding
 from gpusph.simulation import Parameters, Simulation
-from gpusph.source.fields import PARAMETER_INDEX
 
-from helpers import by_id, lattice_box, make_sim
+from helpers import by_id, lattice_box, make_sim, parameter_row
 from test_check_cooling import sod_tube
 
 
 def params(**values):
-    row = np.zeros(PARAMETER_INDEX["N_PARAMS"])
-    defaults = {"alpha_u_min": 0.0, "alpha_u_max": 1.0, "conduction_beta": 1.0, "alpha_max": 2.0}
-    for name, value in {**defaults, **values}.items():
-        row[PARAMETER_INDEX[f"P_{name.upper()}"]] = value
-    return row
+    return parameter_row(**{"alpha_u_min": 0.0, "alpha_u_max": 1.0, "conduction_beta": 1.0, "alpha_max": 2.0,
+                            **values})
 
 
 def test_switch_formula():

@@ -11,9 +11,8 @@ import pytest
 from gpusph.configuration import KernelConfig
 from gpusph.host import host_binding
 from gpusph.simulation import Parameters, Simulation
-from gpusph.source.fields import PARAMETER_INDEX
 
-from helpers import by_id, lattice_box, make_sim
+from helpers import by_id, lattice_box, make_sim, parameter_row
 from test_check_cooling import sod_tube
 
 SHOCK_SPEED = 1.7522  # Sod (gamma = 1.4): the exact shock speed (Rankine-Hugoniot)
@@ -25,11 +24,7 @@ def phys():
 
 
 def params(alpha_min=0.0, alpha_max=2.0, decay=0.1):
-    row = np.zeros(PARAMETER_INDEX["N_PARAMS"])
-    row[PARAMETER_INDEX["P_ALPHA_MIN"]] = alpha_min
-    row[PARAMETER_INDEX["P_ALPHA_MAX"]] = alpha_max
-    row[PARAMETER_INDEX["P_ALPHA_DECAY"]] = decay
-    return row
+    return parameter_row(alpha_min=alpha_min, alpha_max=alpha_max, alpha_decay=decay)
 
 
 def test_shear_of_a_velocity_gradient(phys):

@@ -115,8 +115,8 @@ def open_step(i, vel, accel, thermal, thermal_rate, rho, dt_local, dt_thermal, t
 @launch
 def close_and_open(i, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, alpha_visc, div_v, h, c_sound,
                    grad_vx, grad_vy, grad_vz, div_v_previous, shock_limiter, v_signal, alpha_cond, laplace_u,
-                   alpha_visc_ngb, pressure, dt_local, dt_thermal, time_bin, tick_begin, tick_end, ngb_bin, ngb_bin_min, limiter_signal, params,
-                   iparams):
+                   alpha_visc_ngb, pressure, dt_local, dt_thermal, time_bin, tick_begin, tick_end, ngb_bin, ngb_bin_min,
+                   limiter_signal, params, iparams):
     """``close_step`` then ``open_step``, in one launch (a sub-step inside an interval)."""
     close_step(i, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, alpha_visc, div_v, h, c_sound,
                grad_vx, grad_vy, grad_vz, div_v_previous, shock_limiter, v_signal, alpha_cond, laplace_u,
