@@ -83,6 +83,7 @@ def build_parser() -> argparse.ArgumentParser:
             b.add_argument("--n", type=int, default=20000, help="particles in the uniform box")
         if name == "timesteps":
             b.add_argument("--scenes", default="sedov:3:32", help="comma-separated SCENE:DIM:N")
+        if name in ("throughput", "timesteps"):
             b.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                            help="a parameter for every run (repeatable)")
         if name == "neighbours":
@@ -122,7 +123,11 @@ def _bench(args) -> int:
             sizes = [int(float(x)) for x in _split(args.n)]
         except ValueError:
             raise UserError(f"--n: expected numbers, got '{args.n}'") from None
-        records = run_throughput(backends, devices, precisions, sizes, args.steps)
+        from .scenes.base import parse_settings
+        from .simulation import Parameters
+
+        overrides, _ = parse_settings(args.set, {})
+        records = run_throughput(backends, devices, precisions, sizes, args.steps, Parameters(**overrides))
         paths = report.write_results(args.out, "throughput", records)
         print(report.table(records, TABLE_COLUMNS))
     elif args.bench == "accuracy" and args.defaults:

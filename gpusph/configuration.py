@@ -59,6 +59,11 @@ class KernelConfig:
         return self.gravity == "tree"
 
     @property
+    def global_steps(self) -> bool:
+        """One time step for every particle (the kick-drift-kick of ``source.integrate``)."""
+        return not self.individual_steps
+
+    @property
     def uses_alpha_switch(self) -> bool:
         """Each particle carries its own viscosity coefficient alpha_i."""
         return bool(self.viscosity and self.viscosity_switch != "constant")
@@ -143,7 +148,7 @@ def reorder_item(config: KernelConfig) -> Callable:
     """The reorder loop body, generated from the fields carried under ``config`` (``grid_loops.reorder_source``)."""
     carried = fields.carried(config)
     item = codegen.exec_generated(grid_loops.reorder_source(carried), {}, "reorder")
-    item = codegen.launch(item)
+    item = codegen.launch(item, when="global_steps")  # individual steps reorder field by field
     item.gpusph_arrays = ("order", *carried, *[f"{name}_out" for name in carried])
     return item
 
@@ -153,7 +158,8 @@ def reorder_one_items(config: KernelConfig) -> list[Callable]:
     field by field through one spare array per kind where memory counts (individual time steps)."""
     items = []
     for kind, name in reorder_templates(config).items():
-        item = codegen.launch(codegen.exec_generated(grid_loops.reorder_one_source(name, kind), {}, f"reorder_{kind}"))
+        item = codegen.launch(codegen.exec_generated(grid_loops.reorder_one_source(name, kind), {}, f"reorder_{kind}"),
+                              when="individual_steps")
         item.gpusph_arrays = ("order", name, f"{name}_out")
         items.append(item)
     return items
@@ -230,6 +236,8 @@ class Launches:
         self.arrays = arrays
 
     def __call__(self, name: str, n: int, **given) -> None:
+        if name not in self.kernels:
+            raise RuntimeError(f"kernel '{name}' is not compiled in this configuration (its launch's 'when')")
         kernel, arguments = self.kernels[name]
         arrays = self.arrays
         kernel(n, *[given[a] if a in given else arrays[a] for a in arguments])
@@ -252,6 +260,9 @@ def compile_launches(backend, config: KernelConfig) -> dict[str, tuple[Callable,
         kinds = argument_kinds()
         launches = {}
         for item in items:
+            when = getattr(item, "gpusph_when", None)
+            if when is not None and not getattr(config, when):
+                continue  # never launched in this configuration: not compiled
             arguments = codegen.argument_names(item)[1:]
             launches[item.__name__] = (backend.make_kernel(item, kinds, namespace), arguments)
             if config.individual_steps and getattr(item, "gpusph_active", False):

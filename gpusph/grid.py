@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .source import fields
 from .source.fields import MAX_LEVELS
 from .source.grid_loops import SCAN_BLOCK
 
@@ -114,14 +115,16 @@ class HashGrid:
         arrays["cell_of"] = backend.array("int", n)
         arrays["order"] = backend.array("int", n)
         self.capacity = 0
+        self.ncells = 0
         self.plan: GridPlan | None = None
 
     def _ensure_cells(self, ncells: int) -> None:
         if ncells <= self.capacity:
             return
         capacity = int(ncells * 1.25) + 16
-        for name in ("cell_count", "cell_start", "cell_end", "cell_fill"):
-            self.arrays[name] = self.backend.array("int", capacity)
+        for name, field in fields.FIELDS.items():
+            if field.role == fields.GRID and field.size == fields.PER_CELL:
+                self.arrays[name] = self.backend.array(field.kind, capacity)
         self.arrays["block_sum"] = self.backend.array("int", capacity // SCAN_BLOCK + 2)
         self.capacity = capacity
 
@@ -135,7 +138,7 @@ class HashGrid:
         self.plan = plans
         unused = [GridPlan((0.0,) * 3, (1.0,) * 3, (1, 1, 1))] * (MAX_LEVELS - levels)
         bases = [sum(p.ncells for p in plans[:level]) for level in range(MAX_LEVELS)]
-        ncells = sum(p.ncells for p in plans)
+        ncells = self.ncells = sum(p.ncells for p in plans)
         self._ensure_cells(ncells)
         n_scan = (ncells + SCAN_BLOCK - 1) // SCAN_BLOCK
         rows.set(h_reach=self.domain.reach, level_reach=h_needed,
@@ -162,3 +165,7 @@ class HashGrid:
         for name in self.carried:
             self.arrays[name], self.spare[f"{name}_out"] = self.spare[f"{name}_out"], self.arrays[name]
         return plans
+
+    def refresh_h_max(self) -> None:
+        """Each cell's largest h (``cell_h_max``) for the h of now: after every change of h."""
+        self.launches("cell_smoothing_max", self.ncells)

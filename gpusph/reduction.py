@@ -30,9 +30,10 @@ class ReductionTree:
             rows = -(-rows // COMBINE)
         arrays["partials"] = self.levels[0][1]
 
-    def rows(self) -> np.ndarray:
-        """Rows of partial results over all particles (a few hundred at most), as float64 on the host."""
-        self.launches("reduce", self.blocks)
+    def rows(self, first: str = "reduce") -> np.ndarray:
+        """Rows of partial results over all particles (a few hundred at most), as float64 on the host; the
+        first level by ``first`` (``reduce``: every slot; ``reduce_smoothing``: the density pass's)."""
+        self.launches(first, self.blocks)
         for (_, source), (rows, target) in zip(self.levels[:-1], self.levels[1:]):
             self.launches("combine", rows, source=source, target=target)
         rows, last = self.levels[-1]

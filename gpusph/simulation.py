@@ -458,11 +458,9 @@ class Simulation:
             n_active = self._list_active()
         with self._phase("density"):
             self._launch_active("density_pass", n_active)
+            self.grid.refresh_h_max()
         with self._phase("host sync"):
-            self.rows.set_int(reduce_scope=1)
-            self.rows.upload()
-            red = self.reduction.merge(self.reduction.rows())
-            self.rows.set_int(reduce_scope=0)
+            red = self.reduction.merge(self.reduction.rows("reduce_smoothing"))
             self.h_loops += red["h_loops"]
             if red["not_converged"] > 0:
                 raise SimulationError(f"h iteration did not converge for {int(red['not_converged'])}"
@@ -690,6 +688,7 @@ class Simulation:
         h = be.to_numpy(a["h"])
         h_max, self.h_min = float(h.max()), float(h.min())
         self._build_grid(h_max)
+        self.grid.refresh_h_max()
         # the levels' reach of these h (the reduction's, as after a density pass)
         self.rows.set(h_max=h_max, level_reach=self.reduction.merge(self.reduction.rows())["level_reach"])
         self.rows.upload()

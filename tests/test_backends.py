@@ -67,3 +67,22 @@ def test_cuda_request_without_gpu_exits_2_on_the_command_line(tmp_path):
                              "--backend", "warp", "--out", str(tmp_path / "out")], capture_output=True, text=True)
     assert result.returncode == 2
     assert "no CUDA device" in result.stderr and "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize("backend", ["warp", "taichi"])
+def test_only_the_launches_a_configuration_needs_are_compiled(backend):
+    """``@launch(when=...)``: the time bins' kernels exist only with individual steps, the global step's
+    kick-drift-kick only without them; asking for one that is not there names the reason."""
+    from gpusph.backends import make_backend
+    from gpusph.configuration import KernelConfig, Launches, compile_launches
+
+    be = make_backend(backend, "cpu", "f64")
+    periodic = (True, False, False)
+    global_step = compile_launches(be, KernelConfig(dim=1, periodic=periodic))
+    individual = compile_launches(be, KernelConfig(dim=1, periodic=periodic, individual_steps=True))
+    assert {"kick_drift", "kick", "reorder"} <= set(global_step)
+    assert not {"drift", "wake", "count_active", "close_and_open", "dissipation_switches"} & set(global_step)
+    assert {"drift", "wake", "count_active", "close_and_open", "reorder_real"} <= set(individual)
+    assert not {"kick_drift", "kick", "reorder"} & set(individual)
+    with pytest.raises(RuntimeError, match="not compiled in this configuration"):
+        Launches(global_step, {})("drift", 4)

@@ -50,8 +50,10 @@ def test_neighbour_sets_equal_brute_force(target, dim, periodic, levels):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_grid_levels_visit_fewer_candidates(cpu_backend, dim):
-    """Where h spans a factor 10, a grid per octave of h visits far fewer candidates per neighbour than the
-    single grid sized by the largest h (the neighbours found are the same, see above)."""
+    """Where h spans a factor 10, the symmetric walk (r < max(h_i, h_j)) skips the cells whose largest h cannot
+    reach the particle, so even the single grid sized by the largest h uses a good part of what it visits
+    (without the cell test: 19% in 2D, 6.3% in 3D), and a grid per octave of h no less (36%, 12% without); the
+    neighbours found are the same, see above."""
     particles, domain = random_set(dim, 2000, True, seed=3)
     used = {}
     for levels in (1, 4):
@@ -59,7 +61,8 @@ def test_grid_levels_visit_fewer_candidates(cpu_backend, dim):
         sim.backend.copy_into(sim.arrays["h"], _in_engine_order(sim, particles.h))
         counts = sim.neighbour_counts()
         used[levels] = counts["force"].sum() / counts["candidates"].sum()
-    assert used[4] > 1.5 * used[1], used
+    assert used[1] > {2: 0.28, 3: 0.11}[dim], used  # measured 0.34, 0.14
+    assert used[4] > {2: 0.40, 3: 0.13}[dim], used  # measured 0.45, 0.15
 
 
 @pytest.mark.parametrize("cells_per_h", [1, 2, 3])

@@ -2,7 +2,8 @@
 # The GPU checks, run on the device machine from the project's root after the wheels are staged
 # (../shared/gpu/README.md). Usage: bash docs/bench/gpu_check.sh bench|sedov|tests|gravity|combo
 #   bench: `gpusph bench throughput` of the code before the declare-once refactor (a copy in _baseline/) and of
-#          this code, interleaved on the same warm machine;
+#          this code (and this code with one grid level), interleaved on the same warm machine;
+#   sedov3d: `gpusph run sedov --dim 3` at one resolution with individual steps and with the global step;
 #   sedov: `gpusph bench timesteps` on the 3D Sedov blast (global step, individual steps, no limiter);
 #   tests: the CUDA cases of the test suite (-k cuda), four shards at once, each with its own kernel caches;
 #   gravity: `gpusph bench gravity` on CUDA, one SPH + tree step at 1e7 particles, Evrard 1e5 to t = 3.
@@ -10,16 +11,27 @@ set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader
 case "$1" in
-  bench)
-    for backend in warp taichi; do
-      for code in baseline current; do
-        dir=$PWD; [ "$code" = baseline ] && dir=$PWD/_baseline
-        for spec in "f32 1e6,1e7" "f64 1e6"; do
-          set -- $spec
+  bench)  # BENCH_SPECS: "precision sizes" pairs; BENCH_CODES: of baseline, current, levels1 (one grid level)
+    specs=${BENCH_SPECS:-"f32 1e6,4e6 f64 1e6"}
+    set -- $specs
+    while [ $# -ge 2 ]; do
+      precision=$1; sizes=$2; shift 2
+      for backend in warp taichi; do
+        for code in ${BENCH_CODES:-baseline current levels1}; do
+          dir=$PWD; extra=(); [ "$code" = baseline ] && dir=$PWD/_baseline
+          [ "$code" = levels1 ] && extra=(--set grid_levels=1)
           (cd "$dir" && PYTHONPATH=/tmp/site:$dir python -m gpusph bench throughput --device cuda --backend "$backend" \
-             --precision "$1" --n "$2" --steps 30 --out "$OUT/$code-$backend-$1") 2>&1 | grep -E "^\| (warp|taichi) "
+             --precision "$precision" --n "$sizes" --steps 30 "${extra[@]}" --out "$OUT/$code-$backend-$precision") 2>&1 \
+             | grep -E "^\| (warp|taichi) " | sed "s/^/$code /"
         done
       done
+    done ;;
+  sedov3d)  # one Sedov 3D run per time-stepping mode at resolution $2, each within $3 s
+    for mode in individual global; do
+      timeout "${3:-200}" python -m gpusph run sedov --dim 3 --n "${2:-128}" --device cuda --backend "${4:-warp}" \
+        --precision f32 --set time_steps=$mode --out /tmp/sedov-$mode --quiet --json > "$OUT/sedov$2-$mode.json" 2>&1
+      echo "$mode rc=$?"; cp /tmp/sedov-$mode/diagnostics.csv "$OUT/sedov$2-$mode-diagnostics.csv" 2>/dev/null
+      tail -c 700 "$OUT/sedov$2-$mode.json"; echo
     done ;;
   sedov)
     python -m gpusph bench timesteps --device cuda --backend "${2:-warp}" --precision f32 \

@@ -61,18 +61,20 @@ def measure(n: int, backend: str, device: str, precision: str, steps: int = 10, 
         "setup_and_compile_s": setup_s, "phase_fractions": phases,
         "neighbours_mean": float(counts["force"].mean()), "density_loops_per_step": h_loops,
         "candidate_efficiency": float(counts["density"].sum() / counts["candidates"].sum()),
+        "device_bytes_per_particle": sim.device_bytes() / sim.n,
         "machine": platform.node(), "processor": platform.processor() or platform.machine(),
     }
 
 
 def run_throughput(backends=("taichi", "warp"), devices=("cpu",), precisions=("f32", "f64"),
-                   sizes=(10**4, 10**5), steps: int = 10, log=print) -> list[dict]:
+                   sizes=(10**4, 10**5), steps: int = 10, parameters: Parameters | None = None,
+                   log=print) -> list[dict]:
     records = []
     for device in devices:
         for backend in backends:
             for precision in precisions:
                 for n in sizes:
-                    record = measure(int(n), backend, device, precision, steps=steps)
+                    record = measure(int(n), backend, device, precision, steps=steps, parameters=parameters)
                     records.append(record)
                     log(f"{backend}/{device}/{precision} N={record['n_particles']}: "
                         f"{record['particle_steps_per_s']:.3g} particle-steps/s "
@@ -86,4 +88,5 @@ TABLE_COLUMNS = [("backend", "backend", ""), ("device", "device", ""), ("precisi
                  ("grid+sort", "phase_fractions.grid", ".0%"), ("integrate", "phase_fractions.integrate", ".0%"),
                  ("host sync", "phase_fractions.host sync", ".0%"),
                  ("h loops", "density_loops_per_step", ".2f"),
-                 ("candidates used", "candidate_efficiency", ".0%"), ("setup+compile s", "setup_and_compile_s", ".1f")]
+                 ("candidates used", "candidate_efficiency", ".0%"),
+                 ("bytes/particle", "device_bytes_per_particle", ".0f"), ("setup+compile s", "setup_and_compile_s", ".1f")]

@@ -27,14 +27,18 @@ Two kinds of shared function:
 
 The neighbour walk is written once, as a marker::
 
-    for j in neighbours(x_i, radius):
+    for j in neighbours(x_i, radius):            # every j that may have r_ij < radius
+        ...
+    for j in neighbours_symmetric(x_i, h_i):     # every j that may have r_ij < max(h_i, h_j)
         ...
 
 which :func:`expand_walks` turns into the hash-grid walk (``row_count`` / ``row_span`` of
 ``gpusph.source.grid_loops``: on every level of the grid, the x-rows of cells the sphere cuts, each row one
 contiguous run of particles; the name ``LEVEL_REACH`` in the radius is the walked level's largest h)
-for the device compilers, and into a brute-force loop over all particles for the NumPy binding. The function
-holding a walk must take ``cell_start``, ``cell_end``, ``params`` and ``iparams``. Loop variables that are
+for the device compilers, and into a brute-force loop over all particles for the NumPy binding; a symmetric
+walk searches each level out to its largest h and skips the cells whose largest h (``cell_h_max``) cannot
+reach x_i. The function holding a walk must take ``cell_start``, ``cell_end``, ``params`` and ``iparams`` (a
+symmetric walk also ``cell_h_max``). Loop variables that are
 reassigned inside loops are declared with a type, ``k = int(0)`` / ``x = real(0.0)``, as Warp requires.
 """
 
@@ -57,6 +61,8 @@ VOCABULARY = ("real", "to_int", "vec3", "vec2i", "sqrt", "pow", "exp", "floor", 
 FORMULA = "formula"
 LOOP = "loop"
 WALK_ARGUMENTS = ("cell_start", "cell_end", "params", "iparams")
+SYMMETRIC_WALK_ARGUMENTS = WALK_ARGUMENTS + ("cell_h_max",)
+WALKS = ("neighbours", "neighbours_symmetric")
 PARAMETER_ROWS = ("params", "iparams")
 
 
@@ -77,10 +83,14 @@ def loop(f: Callable) -> Callable:
     return f
 
 
-def launch(f: Callable) -> Callable:
-    """Mark a loop body as a kernel of the same name: ``for i in range(n): f(i, *arrays)``."""
+def launch(f: Callable | None = None, *, when: str | None = None) -> Callable:
+    """Mark a loop body as a kernel of the same name: ``for i in range(n): f(i, *arrays)``; ``when`` (a
+    ``KernelConfig`` property) compiles it only into the configurations that launch it."""
+    if f is None:
+        return lambda g: launch(g, when=when)
     f = loop(f)
     f.gpusph_launch = True
+    f.gpusph_when = when
     return f
 
 
@@ -120,7 +130,7 @@ def rebind(f: Callable, namespace: dict, annotations: dict | None = None) -> Cal
 
 
 def _copy_marks(f: Callable, g: Callable) -> None:
-    for attribute in ("gpusph_kind", "gpusph_launch", "gpusph_arrays", "gpusph_active"):
+    for attribute in ("gpusph_kind", "gpusph_launch", "gpusph_arrays", "gpusph_active", "gpusph_when"):
         if hasattr(f, attribute):
             setattr(g, attribute, getattr(f, attribute))
 
@@ -146,10 +156,11 @@ BRUTE_FORCE_WALK = "brute-force"
 
 
 def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list, walk: str, tag: int,
-               levels: bool = True, skin: bool = True) -> ast.For:
+               levels: bool = True, skin: bool = True, symmetric: bool = False) -> ast.For:
     """The loops that visit every candidate j of the sphere (centre, radius): over the grid's levels (or its
     one level, ``levels`` off), each radius grown by P_WALK_SKIN where the grid is kept over sub-steps
-    (``skin``)."""
+    (``skin``). ``symmetric``: ``radius`` is h_i, the sphere on each level max(h_i, the level's largest h),
+    the cells that cannot hold a j with r_ij < max(h_i, h_j) left out at the ends of each row."""
     if walk == BRUTE_FORCE_WALK:  # every particle is a candidate: iparams[I_N] of them
         template = f"for {ast.unparse(target)} in range(iparams[I_N]):\n    pass\n"
         nest = ast.parse(template).body[0]
@@ -157,6 +168,11 @@ def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list,
         return nest
     level, row, part, span, reach = (f"walk_{name}_{tag}" for name in ("level", "row", "part", "span", "radius"))
     c = ast.unparse(centre)
+    h_i = ast.unparse(radius)
+    if symmetric:
+        radius = ast.parse(f"fmax({h_i}, LEVEL_REACH)", mode="eval").body
+    trim = f"{h_i}, 1, " if symmetric else "real(0.0), 0, "
+    h_max_cells = "cell_h_max" if symmetric else "cell_start"  # the plain walk's is never read
     # the radius on each level (LEVEL_REACH: that level's largest h), and as much farther as particles may
     # have drifted since the grid was built (P_WALK_SKIN)
     r = ast.unparse(_LevelReach(level if levels else "0").visit(radius))
@@ -165,7 +181,8 @@ def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list,
     rows = (
         f"for {row} in range(row_count({c}, {reach}, {level}, params, iparams)):\n"
         f"    for {part} in range(2):\n"
-        f"        {span} = row_span({c}, {reach}, {level}, {row}, {part}, cell_start, cell_end, params, iparams)\n"
+        f"        {span} = row_span({c}, {reach}, {trim}{level}, {row}, {part}, cell_start, cell_end, {h_max_cells},"
+        f" params, iparams)\n"
         f"        for {ast.unparse(target)} in range({span}[0], {span}[1]):\n"
         f"            pass\n"
     )
@@ -195,27 +212,31 @@ class _ExpandWalks(ast.NodeTransformer):
     def __init__(self, walk: str, levels: bool, skin: bool):
         self.walk, self.levels, self.skin = walk, levels, skin
         self.count = 0
+        self.symmetric = False
 
     def visit_For(self, node: ast.For):
         self.generic_visit(node)
         call = node.iter
-        if not (isinstance(call, ast.Call) and isinstance(call.func, ast.Name) and call.func.id == "neighbours"):
+        if not (isinstance(call, ast.Call) and isinstance(call.func, ast.Name) and call.func.id in WALKS):
             return node
         if len(call.args) != 2 or call.keywords or node.orelse:
-            raise SyntaxError("the neighbour walk is 'for j in neighbours(centre, radius):' with no else")
+            raise SyntaxError(f"the neighbour walk is 'for j in {call.func.id}(centre, radius):' with no else")
         self.count += 1
+        symmetric = call.func.id == "neighbours_symmetric"
+        self.symmetric |= symmetric
         return _walk_nest(node.target, call.args[0], call.args[1], node.body, self.walk, self.count, self.levels,
-                          self.skin)
+                          self.skin, symmetric)
 
 
 def expand_walks(f: Callable, walk: str = GRID_WALK, levels: bool = True, skin: bool = True) -> Callable:
-    """``f`` with every ``for j in neighbours(centre, radius):`` expanded (``f`` itself if it has none): over
-    the grid's levels unless ``levels`` is off, the radius grown by the grid's skin where ``skin`` is on."""
+    """``f`` with every ``for j in neighbours(centre, radius):`` and ``neighbours_symmetric(centre, h)``
+    expanded (``f`` itself if it has none): over the grid's levels unless ``levels`` is off, the radius grown by
+    the grid's skin where ``skin`` is on."""
     try:
         source = textwrap.dedent(inspect.getsource(f))
     except (OSError, TypeError):
         return f
-    if "neighbours(" not in source:
+    if not any(f"{name}(" in source for name in WALKS):
         return f
     tree = ast.parse(source)
     definition = tree.body[0]
@@ -224,7 +245,8 @@ def expand_walks(f: Callable, walk: str = GRID_WALK, levels: bool = True, skin: 
     expander.visit(definition)
     if expander.count == 0:
         return f
-    missing = [a for a in WALK_ARGUMENTS if a not in argument_names(f)]
+    needed = SYMMETRIC_WALK_ARGUMENTS if expander.symmetric else WALK_ARGUMENTS
+    missing = [a for a in needed if a not in argument_names(f)]
     if missing:
         raise TypeError(f"{f.__name__} walks the neighbours but does not take {', '.join(missing)}")
     ast.fix_missing_locations(tree)

@@ -121,6 +121,7 @@ FIELDS: dict[str, Field] = {
     "cell_count": Field(INT, GRID, "particles per cell", size=PER_CELL),
     "cell_start": Field(INT, GRID, "first particle of a cell", size=PER_CELL),
     "cell_end": Field(INT, GRID, "one past the last particle of a cell", size=PER_CELL),
+    "cell_h_max": Field(REAL, GRID, "the largest h of a cell's particles, at the last density pass", size=PER_CELL),
     "cell_fill": Field(INT, GRID, "particles placed in a cell so far", size=PER_CELL),
     "block_sum": Field(INT, GRID, "totals of the scan blocks", size=PER_SCAN_BLOCK),
     "tree_key": Field(INT, TREE, "Morton keys, sorted (to the sort's power of two)", size=OWN, when="uses_tree"),
@@ -248,7 +249,6 @@ INT_PARAMETERS = (
     ("tree_divisor", 1, "self-gravity: 2^(DIM (TREE_BITS - L - 1)): a key over it is its cell at level L + 1"),
     ("tree_blocks", 1, "self-gravity: blocks of TREE_BLOCK particles"),
     ("tree_nodes", 1, "self-gravity: nodes in all"),
-    ("reduce_scope", 1, "0: every reduction slot; 1: only the density pass's checks and the extrema of h"),
 )
 
 

@@ -16,6 +16,7 @@ particle order, and hence every sum, is reproducible.
 from .codegen import launch, loop, shared
 
 SCAN_BLOCK = 1024  # cells per block of the exclusive scan
+CELL_TEST_MARGIN = 1.001  # relative: far above the round-off of a cell's edges, far below a cell
 
 
 # ------------------------------------------------------------------------------------------------ geometry
@@ -167,14 +168,50 @@ def row_count(x_i, radius, level, params, iparams):
     return (span_y[1] - span_y[0] + 1) * (span_z[1] - span_z[0] + 1)
 
 
+@shared
+def cell_reaches(x, yz2, h_i, h_cell, cell, level, params):
+    """Whether a particle of a cell (x-index ``cell`` of a level, its row's (y, z) slab at squared distance
+    yz2) may lie within max(h_i, h_cell) of x, h_cell the largest h in the cell, so that r < max(h_i, h_j)
+    may hold: SWIFT's pair test of a cell's h_max. The nearest periodic image of the cell on a periodic x
+    axis; the radius grown by the walk's skin (particles drifted since the build) and by a relative margin
+    that round-off of the cell geometry cannot cross."""
+    k = 3 * level
+    edge = real(1.0) / params[P_INV_CELL_X + k]
+    d = x - (params[P_LO_X + k] + (real(cell) + real(0.5)) * edge)
+    if static(PERIODIC_X):
+        d = minimum_image(d, params[P_BOX_X])
+    dx = fmax(fabs(d) - real(0.5) * edge, real(0.0))
+    reach = (fmax(h_i, h_cell) + params[P_WALK_SKIN]) * real(CELL_TEST_MARGIN)
+    return dx * dx + yz2 < reach * reach
+
+
 @loop
-def row_span(x_i, radius, level, row, part, cell_start, cell_end, params, iparams):
+def reaching_cell(x, yz2, h_i, start, stop, step, row_base, level, cell_h_max, params):
+    """The first cell of a row from ``start`` towards ``stop`` (by ``step``, +1 or -1) that ``cell_reaches``;
+    one past ``stop`` if none does."""
+    c = start
+    moving = int(1)
+    while moving == 1:
+        if (c - stop) * step > 0:
+            moving = 0
+        elif cell_reaches(x, yz2, h_i, real(cell_h_max[row_base + c]), c, level, params):
+            moving = 0
+        else:
+            c += step
+    return c
+
+
+@loop
+def row_span(x_i, radius, h_i, symmetric, level, row, part, cell_start, cell_end, cell_h_max, params, iparams):
     """Particles [begin, end) of one piece of x-row ``row`` of a level that may lie within ``radius`` of x_i.
 
     Particles are sorted by cell, cells by (z, y, x), so the cells of an x-row that overlap the sphere are one
     contiguous range of particles: a pass reads a few long runs instead of 3^d short ones. A row whose (y, z)
     slab is farther than ``radius`` is skipped; the x-extent shrinks to the sphere's chord in that row. On a
-    periodic x axis a row wrapping around the box comes in two pieces (``part`` 0 and 1)."""
+    periodic x axis a row wrapping around the box comes in two pieces (``part`` 0 and 1). A ``symmetric``
+    walk (r < max(h_i, h_j): ``radius`` is the level's largest h) then drops the cells at either end of the
+    piece where no particle can be that close (``cell_reaches`` with the cells' largest h, ``cell_h_max``);
+    the others walk pass ``cell_start`` there, never read."""
     begin = int(0)
     end = int(0)
     span_y = cell_span(x_i[1], radius, 1, level, params, iparams)
@@ -216,9 +253,24 @@ def row_span(x_i, radius, level, row, part, cell_start, cell_end, params, iparam
             wrapped_y = (cell_y + ny) % ny
             wrapped_z = (cell_z + nz) % nz
             row_base = iparams[I_CELL_BASE + level] + (wrapped_z * ny + wrapped_y) * nx
-            begin = cell_start[row_base + first]
-            end = cell_end[row_base + last]
+            if symmetric == 1:
+                yz2 = dy * dy + dz * dz
+                first = reaching_cell(x_i[0], yz2, h_i, first, last, 1, row_base, level, cell_h_max, params)
+                last = reaching_cell(x_i[0], yz2, h_i, last, first, -1, row_base, level, cell_h_max, params)
+            if last >= first:
+                begin = cell_start[row_base + first]
+                end = cell_end[row_base + last]
     return vec2i(begin, end)
+
+
+@launch
+def cell_smoothing_max(c, h, cell_start, cell_end, cell_h_max):
+    """The largest h of each cell's particles (0 in an empty cell), for the symmetric walks' cell test: after
+    every density pass, so that it holds for the h the force pass reads."""
+    largest = real(0.0)
+    for k in range(cell_start[c], cell_end[c]):
+        largest = fmax(largest, h[k])
+    cell_h_max[c] = largest
 
 
 @launch

@@ -6,7 +6,7 @@ from .codegen import launch, loop
 H_GROWTH_LIMIT = 0.3  # the largest relative change of the predicted h in one step
 
 
-@launch
+@launch(when="global_steps")
 def kick_drift(i, pos, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, h, div_v, rho, params):
     """Leapfrog (KDK): half kick, full drift, and the predicted v and thermal variable at the end of the step
     that the passes use (as GADGET-2 predicts them with the old accelerations). The first guess of the h
@@ -36,7 +36,7 @@ def closing_kick(i, half, vel, vel_pred, accel, thermal, thermal_pred, thermal_r
     thermal_pred[i] = thermal_new
 
 
-@launch
+@launch(when="global_steps")
 def kick(i, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, params):
     """Leapfrog (KDK): closing half kick with the new forces; the state is synchronised afterwards."""
     closing_kick(i, params[P_HALF_DT], vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, params)
@@ -62,7 +62,7 @@ def advance_switches(i, dt, alpha_visc, div_v, h, c_sound, grad_vx, grad_vy, gra
                                          params)
 
 
-@launch
+@launch(when="uses_switches")
 def dissipation_switches(i, alpha_visc, div_v, h, c_sound, grad_vx, grad_vy, grad_vz, div_v_previous, shock_limiter,
                          v_signal, alpha_cond, laplace_u, alpha_visc_ngb, rho, pressure, params):
     """Advance each particle's dissipation coefficients over the step."""
@@ -70,7 +70,7 @@ def dissipation_switches(i, alpha_visc, div_v, h, c_sound, grad_vx, grad_vy, gra
                      shock_limiter, v_signal, alpha_cond, laplace_u, alpha_visc_ngb, rho, pressure, params)
 
 
-@launch
+@launch(when="uses_cullen_dehnen")
 def alpha_switch_start(i, grad_vx, grad_vy, grad_vz, div_v_previous):
     """Cullen & Dehnen (2010): the first step's change of div v is measured from the initial conditions'."""
     div_v_previous[i] = gradient_trace(grad_vx[i], grad_vy[i], grad_vz[i])

@@ -164,7 +164,7 @@ def density_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure,
 def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c_sound, force_factor, balsara,
                alpha_visc, grad_vx, grad_vy, grad_vz, accel, thermal_rate, dt_local, dt_thermal, div_v, shock_limiter,
                v_signal, alpha_cond, laplace_u, alpha_visc_ngb, time_bin, ngb_bin, ngb_bin_min, cell_start, cell_end,
-               params, iparams):
+               cell_h_max, params, iparams):
     """Pass 2: the formulation's accelerations with the Monaghan (1997) signal-velocity viscosity, the thermal
     variable's rate and the Courant time step, over all j with r_ij < max(h_i, h_j). Every pair term is the
     same floating-point expression seen from i and from j, so the sum of m_i a_i vanishes to round-off. The
@@ -211,7 +211,7 @@ def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c
         alpha_cond_i = alpha_cond[i]
     if static(USE_CULLEN_DEHNEN):
         compressed = divergence_sign(gradient_trace(gx_i, gy_i, gz_i)) * mass[i] * kernel_w(real(0.0))
-    for j in neighbours(x_i, fmax(h_i, LEVEL_REACH)):
+    for j in neighbours_symmetric(x_i, h_i):
         d = separation(x_i, pos[j], params)
         r2 = dot(d, d)
         h_j = real(0.0)
@@ -293,7 +293,7 @@ def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c
 
 # ------------------------------------------------------------------------------------------------ diagnostics
 @launch
-def neighbour_count(i, pos, h, counts, cell_start, cell_end, params, iparams):
+def neighbour_count(i, pos, h, counts, cell_start, cell_end, cell_h_max, params, iparams):
     """Diagnostics of the neighbour search at the current h: neighbours within h_i (density pass), within
     max(h_i, h_j) (force pass), and candidates visited; i itself counts in the first only."""
     x_i = pos[i]
@@ -301,7 +301,7 @@ def neighbour_count(i, pos, h, counts, cell_start, cell_end, params, iparams):
     n_density = int(0)
     n_force = int(0)
     n_candidates = int(0)
-    for j in neighbours(x_i, fmax(h_i, LEVEL_REACH)):
+    for j in neighbours_symmetric(x_i, h_i):
         d = separation(x_i, pos[j], params)
         r2 = dot(d, d)
         n_candidates += 1

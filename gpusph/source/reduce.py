@@ -6,21 +6,21 @@ h iteration's status) goes through here; the slots and how each is merged are th
 all-reduce would go.
 """
 
-from .codegen import launch
+from .codegen import launch, loop
 
 COMBINE = 64  # rows of partial results merged by one thread of a combine pass
 FLOOR_MARGIN = 1.000001  # a particle within this factor of the energy floor counts as held by it
 
 
-@launch
-def reduce(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local, dt_thermal, status, time_bin,
-           tick_end, grid_level, potential, partials, params, iparams):
+@loop
+def reduce_block(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local, dt_thermal, status,
+                 time_bin, tick_end, grid_level, potential, partials, params, iparams, everything):
     """Partial sums and extrema of one block of particles. Row b takes particles b, b + T, b + 2T, ... (T rows
     in all): neighbouring threads read neighbouring particles, so the reads are coalesced on a GPU, and the
     order of every sum is still fixed. With individual time steps the energies are those of the predicted
     (current-time) velocity and thermal variable, the h iteration's loops are counted for the particles
     active at this tick, and the clock's extrema are taken: the deepest bin, the longest time step, the
-    fastest drift and the ticks to the next step's end. With I_REDUCE_SCOPE = 1 only what the force pass waits
+    fastest drift and the ticks to the next step's end. Unless ``everything``, only what the force pass waits
     for after a density pass is taken (the h iteration's status, the extrema of h); the other slots are
     stale."""
     stride = iparams[I_REDUCE_ROWS]
@@ -47,7 +47,6 @@ def reduce(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local,
     tick_gap = real(FAR)
     lower = pos[b]
     upper = pos[b]
-    everything = iparams[I_REDUCE_SCOPE] == 0
     for t in range(count):
         k = b + t * stride
         h_k = h[k]
@@ -130,6 +129,23 @@ def reduce(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local,
     partials[base + R_DT_MAX] = dt_max
     partials[base + R_SPEED_MAX] = speed_max
     partials[base + R_TICK_GAP] = tick_gap
+
+
+@launch
+def reduce(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local, dt_thermal, status, time_bin,
+           tick_end, grid_level, potential, partials, params, iparams):
+    """Every slot of the reduction (``reduce_block``)."""
+    reduce_block(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local, dt_thermal, status,
+                 time_bin, tick_end, grid_level, potential, partials, params, iparams, True)
+
+
+@launch
+def reduce_smoothing(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local, dt_thermal, status,
+                     time_bin, tick_end, grid_level, potential, partials, params, iparams):
+    """Only what the force pass waits for after a density pass (``reduce_block``): the h iteration's status
+    and the extrema of h."""
+    reduce_block(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local, dt_thermal, status,
+                 time_bin, tick_end, grid_level, potential, partials, params, iparams, False)
 
 
 @launch

@@ -33,7 +33,7 @@ def bin_period(b):
     return period
 
 
-@launch
+@launch(when="individual_steps")
 def drift(i, pos, vel, vel_pred, accel, thermal_pred, thermal_rate, h, div_v, rho, grad_h, pressure, c_sound,
           force_factor, params):
     """Every particle from the last sub-step to this one (params P_DT): x with its half-kicked velocity; the
@@ -57,7 +57,7 @@ def drift(i, pos, vel, vel_pred, accel, thermal_pred, thermal_rate, h, div_v, rh
 
 
 @active
-@launch
+@launch(when="individual_steps")
 def close_step(i, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, alpha_visc, div_v, h, c_sound,
                grad_vx, grad_vy, grad_vz, div_v_previous, shock_limiter, v_signal, alpha_cond, laplace_u,
                alpha_visc_ngb, pressure, tick_begin, tick_end, params):
@@ -71,7 +71,7 @@ def close_step(i, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho
 
 
 @active
-@launch
+@launch(when="individual_steps")
 def open_step(i, vel, accel, thermal, thermal_rate, rho, dt_local, dt_thermal, time_bin, tick_begin, tick_end,
               ngb_bin, ngb_bin_min, limiter_signal, params, iparams):
     """The next step of an active particle: the deepest of its own bin (the first b with Delta / 2^b no longer
@@ -112,7 +112,7 @@ def open_step(i, vel, accel, thermal, thermal_rate, rho, dt_local, dt_thermal, t
 
 
 @active
-@launch
+@launch(when="individual_steps")
 def close_and_open(i, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate, rho, alpha_visc, div_v, h, c_sound,
                    grad_vx, grad_vy, grad_vz, div_v_previous, shock_limiter, v_signal, alpha_cond, laplace_u,
                    alpha_visc_ngb, pressure, dt_local, dt_thermal, time_bin, tick_begin, tick_end, ngb_bin, ngb_bin_min,
@@ -126,8 +126,9 @@ def close_and_open(i, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate,
 
 
 @active
-@launch
-def limiter_scatter(i, pos, h, time_bin, limiter_signal, wake_bin, cell_start, cell_end, params, iparams):
+@launch(when="individual_steps")
+def limiter_scatter(i, pos, h, time_bin, limiter_signal, wake_bin, cell_start, cell_end, cell_h_max, params,
+                    iparams):
     """The limiter's signal: an active particle gives its new bin to every neighbour (r_ij < max(h_i, h_j)),
     where ``open_step`` found it may matter. An integer maximum: whatever order the threads run in, the
     result is the same."""
@@ -135,14 +136,14 @@ def limiter_scatter(i, pos, h, time_bin, limiter_signal, wake_bin, cell_start, c
         x_i = pos[i]
         h_i = h[i]
         b_i = time_bin[i]
-        for j in neighbours(x_i, fmax(h_i, LEVEL_REACH)):
+        for j in neighbours_symmetric(x_i, h_i):
             d = separation(x_i, pos[j], params)
             h_ij = fmax(h_i, h[j])
             if dot(d, d) < h_ij * h_ij:
                 atomic_max(wake_bin, j, b_i)
 
 
-@launch
+@launch(when="individual_steps")
 def wake(i, pos, vel, accel, thermal, thermal_rate, time_bin, tick_begin, tick_end, wake_bin, limiter_signal,
          woken, params, iparams):
     """The wake-up (Durier & Dalla Vecchia 2012): a step more than I_BIN_LIMIT bins longer than an active
@@ -173,7 +174,7 @@ def wake(i, pos, vel, accel, thermal, thermal_rate, time_bin, tick_begin, tick_e
 
 
 # ------------------------------------------------------------------------------------------------ the active list
-@launch
+@launch(when="individual_steps")
 def count_active(b, tick_end, active_block, iparams):
     """Active particles (their step ends at this tick) in block b of ACTIVE_BLOCK particles."""
     start = b * ACTIVE_BLOCK
@@ -185,14 +186,14 @@ def count_active(b, tick_end, active_block, iparams):
     active_block[b] = count
 
 
-@launch
+@launch(when="individual_steps")
 def scan_active(k, active_block, iparams):
     """(One thread) the exclusive scan of the blocks' counts; the total after the last block."""
     blocks = iparams[I_NACTIVE_BLOCKS]
     active_block[blocks] = exclusive_scan(active_block, blocks)
 
 
-@launch
+@launch(when="individual_steps")
 def list_active(b, tick_end, active_block, active_list, iparams):
     """Block b writes its active particles' indices from its offset on, in particle order."""
     start = b * ACTIVE_BLOCK
