@@ -63,15 +63,24 @@ def test_noh_3d_coarse(target):
     assert metrics["post_shock_speed_rms"] <= 1.15 * 0.02471
     assert metrics["post_shock_density_scatter"] <= 1.15 * 0.01210
     assert metrics["post_shock_entropy_scatter"] <= 1.15 * 0.006685
+
+
+@pytest.mark.slow
+def test_noh_3d_coarse_without_conduction_or_reconstruction():
+    """What conduction and the reconstructed viscosity give this scene, against the same run without them (on
+    Taichi only: both terms are tested on both frameworks in tests/test_formulations.py and
+    tests/test_check_integrator.py, and the frameworks agree to round-off, tests/test_backends.py)."""
+    target = ("taichi", "cpu")
+    default_density, default_entropy_scatter = 64.0 - 12.39, 0.006685  # the default run's, measured above
     alone, _ = noh(target, 3, 12, settings=["conduction=false"])
     # without conduction less compression, and the shock heats the particles unevenly (measured 41.3, ln A
     # scatter 0.361, rms speed 0.078)
     assert abs(alone["post_shock_density"] - 64.0) <= 1.05 * 22.68  # exact 64
-    assert alone["post_shock_entropy_scatter"] > 30.0 * metrics["post_shock_entropy_scatter"]  # measured 54x
+    assert alone["post_shock_entropy_scatter"] > 30.0 * default_entropy_scatter  # measured 54x
     assert alone["post_shock_speed_rms"] <= 1.15 * 0.07775 and alone["post_shock_density_scatter"] <= 1.15 * 0.1128
     seed, _ = noh(target, 3, 12, settings=["viscosity_reconstruction=false", "conduction=false"])
     # the seed's viscosity heats the inflow: far less compression at the same resolution (measured 15.2)
-    assert seed["post_shock_density"] < 0.45 * metrics["post_shock_density"]
+    assert seed["post_shock_density"] < 0.45 * default_density
     assert abs(seed["post_shock_density"] - 64.0) <= 1.03 * 48.78  # exact 64: the seed's viscosity fails here
     assert abs(seed["shock_radius_error"]) <= 1.1 * 0.6753
     assert seed["post_shock_speed_rms"] <= 1.15 * 0.03164
