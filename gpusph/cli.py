@@ -8,11 +8,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
 
 from . import __version__
 from .backends import BACKENDS, DEVICES, PRECISIONS
-from .errors import SimulationError, UserError
+from .errors import SimulationError, Terminated, UserError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -262,6 +263,10 @@ def _print_summary(summary: dict) -> None:
         print(f"  wrote {len(summary['snapshots'])} snapshots and diagnostics.csv to {summary['out']}")
 
 
+def _terminate(signum, frame):
+    raise Terminated()
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -274,6 +279,7 @@ def main(argv=None) -> int:
 
         from .scenes import SCENES
 
+        signal.signal(signal.SIGTERM, _terminate)
         dim = args.dim or SCENES[args.scene].DIMS[0]
         out = args.out or os.path.join("runs", f"{args.scene}_{dim}d")
         summary = run_scene(args.scene, dim=dim, n=args.n, backend=args.backend, device=args.device,
@@ -291,6 +297,9 @@ def main(argv=None) -> int:
     except SimulationError as exc:
         sys.stderr.write(f"gpusph: the run stopped: {exc}\n")
         return 1
+    except Terminated:
+        sys.stderr.write("gpusph: terminated (SIGTERM)\n")
+        return 128 + signal.SIGTERM
     except KeyboardInterrupt:
         sys.stderr.write("gpusph: interrupted\n")
         return 130

@@ -8,3 +8,8 @@ class UserError(Exception):
 class SimulationError(RuntimeError):
     """A run that cannot go on (negative pressure, an h iteration that does not converge, a broken time
     step): the CLI prints it as one line and exits with status 1."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (a batch scheduler's stop), raised where the run is, so that it stops as after Ctrl-C: the run
+    record says "interrupted", every diagnostics row is written, the output lock is released."""

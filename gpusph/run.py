@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import glob
 import os
 import sys
 import time as wallclock
@@ -13,28 +12,12 @@ import numpy as np
 from . import __version__
 from .errors import UserError
 from .io.diagnostics import write_diagnostics, write_json
+from .io.rundir import MARKER, RunDirectory
 from .io.snapshot import STANDARD_DATASETS, snapshot_name, write_snapshot
 from .scenes import SCENES
 from .scenes.base import parse_settings
 from .simulation import Parameters, Simulation
 from .source.fields import snapshot_names
-
-MARKER = "gpusph_run.json"
-
-
-def prepare_output(out: str) -> None:
-    """Use ``out`` only if it is new, empty, or an earlier gpusph run (whose own files are replaced):
-    nothing a user wrote there is touched."""
-    if os.path.exists(out) and not os.path.isdir(out):
-        raise UserError(f"--out {out}: exists and is not a directory")
-    os.makedirs(out, exist_ok=True)
-    entries = [e for e in os.listdir(out) if not e.startswith(".")]
-    if entries and MARKER not in entries:
-        raise UserError(f"--out {out}: directory is not empty and holds no earlier gpusph run; "
-                        "choose another --out")
-    for stale in glob.glob(os.path.join(out, "snapshot_*.hdf5")):
-        os.remove(stale)
-
 
 def write_particles(path: str, sim: Simulation, data: dict, parameters: dict) -> None:
     """The snapshot of ``data`` (``sim.particles()`` at ``sim.time``): every field with a snapshot name
@@ -118,7 +101,19 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
     """Run a scene; returns a summary (metrics against the reference, timings, conservation). Its
     ``history`` holds (time, metrics) at t = 0 and every snapshot time, with or without ``out``; ``metrics``
     is the last of them. ``prepared``: what ``build_scene`` returned for these arguments, when the caller
-    needed the setup before the run (it is not built again)."""
+    needed the setup before the run (it is not built again). ``out`` is locked for the run
+    (``io.rundir.RunDirectory``)."""
+    arguments = dict(scene=scene, dim=dim, n=n, backend=backend, device=device, precision=precision, t_end=t_end,
+                     snap_every=snap_every, settings=settings, progress=progress, max_steps=max_steps,
+                     prepared=prepared)
+    if not out:
+        return _run_scene(**arguments, out=None, directory=None)
+    with RunDirectory(out) as directory:
+        return _run_scene(**arguments, out=out, directory=directory)
+
+
+def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every, settings, progress, max_steps,
+               prepared, directory: RunDirectory | None) -> RunResult:
     setup, dim, n, scene_settings = prepared or build_scene(scene, dim, n, settings)
     scene_settings = setup.settings or scene_settings
     t_end = setup.t_end if t_end is None else t_end
@@ -127,12 +122,12 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
         raise UserError(f"--t-end must be >= 0 (got {t_end})")
     if not snap_every > 0:
         raise UserError(f"--snap-every must be > 0 (got {snap_every})")
-    if out:
-        prepare_output(out)
     started = wallclock.perf_counter()
     sim = Simulation(setup.particles, setup.domain, setup.parameters, backend=backend, device=device,
                      precision=precision)
     startup = wallclock.perf_counter() - started
+    if directory:  # started: the earlier run's snapshots give way to this run's
+        directory.clear_earlier()
     record = {"scene": scene, "dim": dim, "n": n, "backend": sim.backend.name, "device": sim.backend.device,
               "precision": sim.backend.precision, "n_particles": sim.n, "t_end": t_end,
               "parameters": asdict(setup.parameters), "scene_settings": scene_settings, "version": __version__}
@@ -176,7 +171,15 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
     on_output(sim)
     output_times = np.arange(1, int(np.floor(t_end / snap_every + 1e-9)) + 1) * snap_every
     loop_start, compared_before = wallclock.perf_counter(), comparing_s
-    sim.run(t_end, output_times=output_times, on_output=on_output, on_step=on_step, max_steps=max_steps)
+    try:
+        sim.run(t_end, output_times=output_times, on_output=on_output, on_step=on_step, max_steps=max_steps)
+    except BaseException as error:  # the record says so (and the last whole step's time), no row is lost
+        if out:
+            write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
+            status = "interrupted" if isinstance(error, KeyboardInterrupt) else "failed"
+            write_json(os.path.join(out, MARKER), {**record, "status": status, "error": str(error) or status,
+                                                   "time": rows[-1]["time"], "snapshots": snapshots})
+        raise
     sim.backend.synchronize()
     loop_time = wallclock.perf_counter() - loop_start - (comparing_s - compared_before)
     bar.close()

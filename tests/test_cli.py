@@ -92,3 +92,109 @@ def test_viscosity_none_removes_the_viscosity():
 
     physics, _ = parse_settings(["viscosity=none", "formulation=pressure-entropy"], {})
     assert physics == {"viscosity": False, "formulation": "pressure-entropy"}
+
+
+def _snapshots(out):
+    return sorted(name for name in os.listdir(out) if name.startswith("snapshot_"))
+
+
+def test_a_rerun_that_fails_to_start_keeps_the_earlier_run(tmp_path):
+    """The earlier run's snapshots go only once the new run has started: a rerun asking for a GPU that is
+    not there (exit 2) leaves them, and their record, as they were."""
+    from conftest import cuda_available
+
+    if cuda_available():
+        pytest.skip("needs a machine without a GPU")
+    out = tmp_path / "run"
+    args = ["run", "sod", "--dim", "1", "--n", "160", "--t-end", "0.02", "--snap-every", "0.01",
+            "--backend", "taichi", "--out", str(out), "--quiet"]
+    assert gpusph(*args).returncode == 0
+    before = _snapshots(out)
+    record = (out / "gpusph_run.json").read_text()
+    result = gpusph(*args, "--device", "cuda")
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert _snapshots(out) == before == [f"snapshot_{k:04d}.hdf5" for k in range(3)]
+    assert (out / "gpusph_run.json").read_text() == record
+    assert not (out / ".gpusph.lock").exists()
+
+
+def test_a_rerun_replaces_only_its_own_snapshots_and_one_run_writes_at_a_time(tmp_path):
+    from gpusph.errors import UserError
+    from gpusph.run import run_scene
+
+    out = tmp_path / "run"
+
+    def run(t_end=0.02):
+        return run_scene("sod", dim=1, n=160, backend="taichi", t_end=t_end, snap_every=0.01, out=str(out),
+                         progress=False)
+
+    run()
+    (out / "snapshot_best.hdf5").write_text("a user's file")
+    run(t_end=0.01)
+    assert _snapshots(out) == ["snapshot_0000.hdf5", "snapshot_0001.hdf5", "snapshot_best.hdf5"]
+    assert (out / "snapshot_best.hdf5").read_text() == "a user's file"
+    # a live process holds the lock: refused, nothing touched
+    (out / ".gpusph.lock").write_text(str(os.getppid()))
+    with pytest.raises(UserError, match="another gpusph run"):
+        run()
+    assert len(_snapshots(out)) == 3
+    # a lock left by a process that is gone is taken over, and released after the run
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                          text=True).stdout.strip()
+    (out / ".gpusph.lock").write_text(dead)
+    run()
+    assert not (out / ".gpusph.lock").exists() and len(_snapshots(out)) == 4
+
+
+def test_a_run_stopped_midway_says_so_and_keeps_every_diagnostics_row(tmp_path, monkeypatch):
+    import json
+
+    from gpusph.run import run_scene
+    from gpusph.simulation import Simulation
+
+    out = tmp_path / "run"
+    step = Simulation.step
+    taken = []
+
+    def step_then_stop(self, dt):
+        if len(taken) == 7:
+            raise KeyboardInterrupt
+        taken.append(dt)
+        return step(self, dt)
+
+    monkeypatch.setattr(Simulation, "step", step_then_stop)
+    with pytest.raises(KeyboardInterrupt):
+        run_scene("sod", dim=1, n=160, backend="taichi", t_end=0.2, snap_every=0.1, out=str(out), progress=False)
+    record = json.loads((out / "gpusph_run.json").read_text())
+    assert record["status"] == "interrupted" and record["snapshots"] == ["snapshot_0000.hdf5"]
+    with open(out / "diagnostics.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["step"]) for r in rows] == list(range(8))  # the initial row and the 7 steps taken
+    assert not (out / ".gpusph.lock").exists()
+
+
+def test_sigterm_stops_a_run_as_ctrl_c_does(tmp_path):
+    """A batch scheduler's SIGTERM: exit 143, the run record "interrupted", the diagnostics up to the last step
+    taken, the lock released."""
+    import json
+    import signal
+    import time
+
+    out = tmp_path / "run"
+    process = subprocess.Popen([sys.executable, "-m", "gpusph", "run", "sod", "--dim", "1", "--n", "1280",
+                                "--t-end", "50", "--backend", "taichi", "--out", str(out), "--quiet"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    marker = out / "gpusph_run.json"
+    deadline = time.time() + 120
+    while time.time() < deadline and not (marker.exists() and "running" in marker.read_text()):
+        time.sleep(0.2)
+    time.sleep(1.0)  # some steps
+    process.send_signal(signal.SIGTERM)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 143 and "terminated" in stderr and "Traceback" not in stderr
+    record = json.loads(marker.read_text())
+    assert record["status"] == "interrupted" and 0 < record["time"] < 50
+    with open(out / "diagnostics.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) > 2 and float(rows[-1]["time"]) == pytest.approx(record["time"])
+    assert not (out / ".gpusph.lock").exists()

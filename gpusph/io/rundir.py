@@ -1,0 +1,93 @@
+"""A run's output directory (``--out``): checked and locked before the run, the earlier run's own files
+replaced only once this run has started.
+
+A directory is used only if it is new, empty, or holds an earlier gpusph run (its ``gpusph_run.json``): nothing
+a user wrote there is touched, and of an earlier run only its own snapshots (``snapshot_NNNN.hdf5``) are
+removed, after this run's backend is built, so a run that fails to start loses nothing. One run at a time: a
+lock file holding the writer's process id; a second run into the same directory is refused while that process
+lives (a lock left by a killed run is taken over).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+
+from ..errors import UserError
+
+MARKER = "gpusph_run.json"
+LOCK = ".gpusph.lock"
+OWN_SNAPSHOT = re.compile(r"snapshot_\d{4,}\.hdf5")  # io.snapshot.snapshot_name
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # a process of another user
+        return True
+    return True
+
+
+class RunDirectory:
+    """``with RunDirectory(out) as directory:`` holds the lock for the run; ``clear_earlier()`` once it has
+    started."""
+
+    def __init__(self, path: str):
+        self.path = path
+        self.lock = os.path.join(path, LOCK)
+        self.held = False
+
+    def __enter__(self) -> "RunDirectory":
+        self.claim()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+    def claim(self) -> None:
+        out = self.path
+        if os.path.exists(out) and not os.path.isdir(out):
+            raise UserError(f"--out {out}: exists and is not a directory")
+        try:
+            os.makedirs(out, exist_ok=True)
+        except OSError as error:
+            raise UserError(f"--out {out}: cannot create it ({error.strerror})") from None
+        entries = [e for e in os.listdir(out) if not e.startswith(".")]
+        if entries and MARKER not in entries:
+            raise UserError(f"--out {out}: directory is not empty and holds no earlier gpusph run; "
+                            "choose another --out")
+        for _ in range(2):  # a second try after removing a dead run's lock
+            try:
+                handle = os.open(self.lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            except FileExistsError:
+                owner = self._owner()
+                if owner is not None and _alive(owner):
+                    raise UserError(f"--out {out}: another gpusph run (process {owner}) is writing there; "
+                                    "wait for it or choose another --out") from None
+                os.remove(self.lock)
+                continue
+            with os.fdopen(handle, "w") as f:
+                f.write(str(os.getpid()))
+            self.held = True
+            return
+        raise UserError(f"--out {out}: cannot take its lock file {LOCK}")
+
+    def _owner(self) -> int | None:
+        try:
+            with open(self.lock) as f:
+                return int(f.read().strip() or "0") or None
+        except (OSError, ValueError):
+            return None
+
+    def clear_earlier(self) -> None:
+        """Remove the earlier run's snapshots (this run writes its own), no other file."""
+        for name in os.listdir(self.path):
+            if OWN_SNAPSHOT.fullmatch(name):
+                os.remove(os.path.join(self.path, name))
+
+    def release(self) -> None:
+        if self.held and self._owner() == os.getpid():
+            os.remove(self.lock)
+        self.held = False
