@@ -124,6 +124,8 @@ def _bench(args) -> int:
             sizes = [int(float(x)) for x in _split(args.n)]
         except ValueError:
             raise UserError(f"--n: expected numbers, got '{args.n}'") from None
+        if args.steps < 1 or min(sizes) < 1:
+            raise UserError("--steps and --n must be at least 1")
         from .scenes.base import parse_settings
         from .simulation import Parameters
 
@@ -281,6 +283,8 @@ def main(argv=None) -> int:
 
         signal.signal(signal.SIGTERM, _terminate)
         dim = args.dim or SCENES[args.scene].DIMS[0]
+        if args.out is not None and not args.out.strip():
+            raise UserError("--out: an empty path (leave the option out for runs/<scene>_<dim>d)")
         out = args.out or os.path.join("runs", f"{args.scene}_{dim}d")
         summary = run_scene(args.scene, dim=dim, n=args.n, backend=args.backend, device=args.device,
                             precision=args.precision, t_end=args.t_end, out=out, snap_every=args.snap_every,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 import time as wallclock
@@ -18,6 +19,9 @@ from .scenes import SCENES
 from .scenes.base import parse_settings
 from .simulation import Parameters, Simulation
 from .source.fields import snapshot_names
+
+MAX_SNAPSHOTS = 100_000  # a run's snapshot times are an array: more is a typo, not a plan
+
 
 def write_particles(path: str, sim: Simulation, data: dict, parameters: dict) -> None:
     """The snapshot of ``data`` (``sim.particles()`` at ``sim.time``): every field with a snapshot name
@@ -103,25 +107,37 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
     is the last of them. ``prepared``: what ``build_scene`` returned for these arguments, when the caller
     needed the setup before the run (it is not built again). ``out`` is locked for the run
     (``io.rundir.RunDirectory``)."""
+    prepared = prepared or build_scene(scene, dim, n, settings)
+    t_end, snap_every = run_times(prepared[0], t_end, snap_every, max_steps)
     arguments = dict(scene=scene, dim=dim, n=n, backend=backend, device=device, precision=precision, t_end=t_end,
                      snap_every=snap_every, settings=settings, progress=progress, max_steps=max_steps,
                      prepared=prepared)
-    if not out:
+    if not out:  # every input checked before anything is written
         return _run_scene(**arguments, out=None, directory=None)
     with RunDirectory(out) as directory:
         return _run_scene(**arguments, out=out, directory=directory)
 
 
-def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every, settings, progress, max_steps,
-               prepared, directory: RunDirectory | None) -> RunResult:
-    setup, dim, n, scene_settings = prepared or build_scene(scene, dim, n, settings)
-    scene_settings = setup.settings or scene_settings
+def run_times(setup, t_end: float | None, snap_every: float | None, max_steps: int | None) -> tuple[float, float]:
+    """The end time and the time between snapshots (the scene's where not given), checked."""
     t_end = setup.t_end if t_end is None else t_end
     snap_every = setup.snap_every if snap_every is None else snap_every
-    if not t_end >= 0:
-        raise UserError(f"--t-end must be >= 0 (got {t_end})")
-    if not snap_every > 0:
-        raise UserError(f"--snap-every must be > 0 (got {snap_every})")
+    if not (t_end >= 0 and math.isfinite(t_end)):
+        raise UserError(f"--t-end must be >= 0 and finite (got {t_end})")
+    if not (snap_every > 0 and math.isfinite(snap_every)):
+        raise UserError(f"--snap-every must be > 0 and finite (got {snap_every})")
+    if t_end / snap_every > MAX_SNAPSHOTS:
+        raise UserError(f"--t-end {t_end:g} with --snap-every {snap_every:g} asks for {t_end / snap_every:.3g} "
+                        f"snapshots (at most {MAX_SNAPSHOTS})")
+    if max_steps is not None and max_steps < 0:
+        raise UserError(f"--max-steps must be >= 0 (got {max_steps})")
+    return t_end, snap_every
+
+
+def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every, settings, progress, max_steps,
+               prepared, directory: RunDirectory | None) -> RunResult:
+    setup, dim, n, scene_settings = prepared
+    scene_settings = setup.settings or scene_settings
     started = wallclock.perf_counter()
     sim = Simulation(setup.particles, setup.domain, setup.parameters, backend=backend, device=device,
                      precision=precision)

@@ -123,11 +123,13 @@ class Parameters:
     tree_opening: float = _bounded(0.5, low=0.0, high=1.0, open_low=True)  # Barnes & Hut's theta
     tree_leaf: int = _bounded(8, low=1, high=64)  # a tree node of at most this many particles is a leaf
     gravity_eta: float = _bounded(0.025, low=0.0, open_low=True)  # dt_i <= sqrt(2 eta epsilon / |a_i|)
-    reduce_block: int = 64  # particles per row of the first reduction level
+    reduce_block: int = _bounded(64, low=1)  # particles per row of the first reduction level
 
     def check(self) -> None:
         for f in fields(self):
             value, m = getattr(self, f.name), f.metadata
+            if isinstance(value, float) and not math.isfinite(value):
+                raise UserError(f"{f.name} must be a finite number (got {value})")
             if not m or value is None:
                 continue
             if m["choices"] is not None:

@@ -72,12 +72,26 @@ def test_rerun_into_own_output_is_allowed_but_foreign_files_are_kept(tmp_path):
     (["run", "sod", "--backend", "cupy"], "invalid choice"),
     (["run", "sod", "--t-end", "-1"], "--t-end"),
     (["run", "sod", "--set", "ic=powder", "--dim", "3"], "ic must be"),
+    (["run", "sod", "--max-steps", "-3"], "--max-steps must be >= 0"),
+    (["run", "sod", "--t-end", "inf"], "finite"),
+    (["run", "sod", "--t-end", "1e300"], "snapshots"),
+    (["run", "sod", "--snap-every", "1e-12"], "snapshots"),
+    (["run", "sod", "--set", "reduce_block=0"], "reduce_block must be >= 1"),
+    (["run", "sod", "--set", "n_neighbours=inf"], "finite"),
+    (["run", "sod", "--set", "gamma=inf"], "finite"),
+    (["bench", "throughput", "--steps", "0"], "at least 1"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, args, message):
     result = gpusph(*args, "--out", str(tmp_path / "x")) if args[0] == "run" and len(args) > 2 else gpusph(*args)
     assert result.returncode == 2
     assert message in result.stderr
     assert "Traceback" not in result.stderr
+    assert not (tmp_path / "x").exists()  # refused before anything was written
+
+
+def test_an_empty_out_is_refused():
+    result = gpusph("run", "sod", "--dim", "1", "--out", "")
+    assert result.returncode == 2 and "--out: an empty path" in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
 
 
