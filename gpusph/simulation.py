@@ -214,6 +214,17 @@ class Particles:
         for name in ("mass", "entropy", "h", "ids", "internal_energy"):
             if getattr(self, name) is not None and getattr(self, name).shape != (n,):
                 raise ValueError(f"{name} must have shape ({n},)")
+        # values a run cannot start from (the grid would be planned from NaN, an h of 0 has no neighbours)
+        for name, lowest, strict in (("pos", None, False), ("vel", None, False), ("mass", 0.0, True),
+                                     ("h", 0.0, True), ("entropy", 0.0, False), ("internal_energy", 0.0, False)):
+            values = getattr(self, name)
+            if values is None:
+                continue
+            if not np.all(np.isfinite(values)):
+                raise UserError(f"particles: {int(np.sum(~np.isfinite(values)))} non-finite values in {name}")
+            if lowest is not None and np.any(values <= lowest if strict else values < lowest):
+                raise UserError(f"particles: {name} must be {'>' if strict else '>='} {lowest:g} "
+                                f"(smallest {np.min(values):g})")
 
     def __len__(self) -> int:
         return len(self.mass)
@@ -648,6 +659,8 @@ class Simulation:
         The interval to the next stop is split into equal steps no longer than the Courant step, so the run
         lands on the stop without a tiny last step; with individual time steps into equal synchronisation
         intervals (``open_interval``), each run sub-step by sub-step (``substep``), ``on_step`` after each."""
+        if not (math.isfinite(t_end) and t_end >= self.time):
+            raise UserError(f"run to t = {t_end}: the end time must be finite and not before now ({self.time:g})")
         stops = sorted({float(t) for t in output_times if self.time < t < t_end} | {float(t_end)})
         for stop in stops:
             while self.time < stop:

@@ -212,3 +212,25 @@ def test_sigterm_stops_a_run_as_ctrl_c_does(tmp_path):
         rows = list(csv.DictReader(f))
     assert len(rows) > 2 and float(rows[-1]["time"]) == pytest.approx(record["time"])
     assert not (out / ".gpusph.lock").exists()
+
+
+def test_the_python_api_refuses_what_a_run_cannot_start_from():
+    from gpusph.errors import UserError
+    from gpusph.grid import Domain
+    from gpusph.simulation import Particles, Simulation
+
+    n = 20
+    good = dict(pos=np.random.default_rng(0).uniform(0, 1, (n, 3)), vel=np.zeros((n, 3)), mass=np.full(n, 0.05),
+                entropy=np.ones(n), h=np.full(n, 0.3))
+    for name, value, message in (("pos", np.nan, "non-finite values in pos"), ("h", 0.0, "h must be > 0"),
+                                 ("mass", -1.0, "mass must be > 0"), ("vel", np.inf, "non-finite values in vel"),
+                                 ("entropy", -1.0, "entropy must be >= 0")):
+        bad = {k: v.copy() for k, v in good.items()}
+        bad[name][3] = value
+        with pytest.raises(UserError, match=message):
+            Particles(**bad)
+    domain = Domain(3, (0.0, 0.0, 0.0), (1.0, 1.0, 1.0), (False, False, False))
+    sim = Simulation(Particles(**good), domain, backend="taichi")
+    for t_end in (float("nan"), -1.0, float("inf")):
+        with pytest.raises(UserError, match="end time must be finite"):
+            sim.run(t_end, max_steps=20)
