@@ -301,6 +301,10 @@ def main(argv=None) -> int:
     except SimulationError as exc:
         sys.stderr.write(f"gpusph: the run stopped: {exc}\n")
         return 1
+    except OSError as exc:  # a full disk, an output directory removed or made read-only mid-run
+        sys.stderr.write(f"gpusph: cannot write: {exc.strerror or exc} ({exc.filename or 'output'}); what was "
+                         "written before is kept\n")
+        return 1
     except Terminated:
         sys.stderr.write("gpusph: terminated (SIGTERM)\n")
         return 128 + signal.SIGTERM

@@ -234,3 +234,31 @@ def test_the_python_api_refuses_what_a_run_cannot_start_from():
     for t_end in (float("nan"), -1.0, float("inf")):
         with pytest.raises(UserError, match="end time must be finite"):
             sim.run(t_end, max_steps=20)
+
+
+def test_a_full_disk_is_one_line_and_keeps_what_was_written(tmp_path, monkeypatch, capsys):
+    """The snapshot is made in memory and written by gpusph itself, so ENOSPC is an error it can report
+    (HDF5 crashed on close before): exit 1, one line, the snapshots and diagnostics written so far intact and
+    no temporary file left."""
+    import errno
+
+    from gpusph import cli
+    from gpusph.io import snapshot
+
+    out = tmp_path / "run"
+    writes = []
+
+    def full_after_two(path, mode="r", *args, **kwargs):
+        if "w" in mode and len(writes) == 2:
+            raise OSError(errno.ENOSPC, "No space left on device", path)
+        writes.append(path)
+        return open(path, mode, *args, **kwargs)
+
+    monkeypatch.setattr(snapshot, "open", full_after_two, raising=False)
+    code = cli.main(["run", "sod", "--dim", "1", "--n", "160", "--t-end", "0.04", "--snap-every", "0.01",
+                     "--backend", "taichi", "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 1 and err.count("\n") == 1 and "No space left on device" in err
+    assert _snapshots(out) == ["snapshot_0000.hdf5", "snapshot_0001.hdf5"]
+    assert read_snapshot(out / "snapshot_0001.hdf5")["header"]["Time"] == pytest.approx(0.01)
+    assert not [name for name in os.listdir(out) if ".tmp-" in name]

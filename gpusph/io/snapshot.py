@@ -19,6 +19,7 @@ directory and moved into place with ``os.replace`` (``io.diagnostics.atomic_path
 a half-written snapshot and a failed rewrite leaves the old file intact.
 """
 
+import io
 import os
 
 import h5py
@@ -149,7 +150,10 @@ def write_snapshot(path, *, time, box_size, dim, datasets, extra_datasets=None, 
         _check_parameter(key, value, header)
 
     path = os.fspath(path)
-    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
+    # the file is made in memory and its bytes written by us: a full disk is then an OSError here, not a
+    # failure inside HDF5's close (which h5py 3.16 / HDF5 2.0 turn into a crash)
+    image = io.BytesIO()
+    with h5py.File(image, "w") as f:
         hdr = f.create_group("Header")
         for key, value in header.items():
             hdr.attrs[key] = _attr(value)
@@ -161,6 +165,8 @@ def write_snapshot(path, *, time, box_size, dim, datasets, extra_datasets=None, 
         for key, arr in written.items():
             part.create_dataset(key, data=arr)
         part["SmoothingLength"].attrs["convention"] = _attr(SMOOTHING_LENGTH_CONVENTION)
+    with atomic_path(path) as tmp, open(tmp, "wb") as handle:
+        handle.write(image.getbuffer())
 
 
 def _attr_value(value):
