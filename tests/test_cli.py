@@ -156,8 +156,11 @@ def test_a_rerun_replaces_only_its_own_snapshots_and_one_run_writes_at_a_time(tm
     dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
                           text=True).stdout.strip()
     (out / ".gpusph.lock").write_text(dead)
+    (out / f".snapshot_0003.tmp-{dead}.hdf5").write_text("half written by a killed run")
+    (out / f".notes.tmp-{os.getpid()}.txt").write_text("a live writer's")
     run()
     assert not (out / ".gpusph.lock").exists() and len(_snapshots(out)) == 4
+    assert sorted(name for name in os.listdir(out) if ".tmp-" in name) == [f".notes.tmp-{os.getpid()}.txt"]
 
 
 def test_a_run_stopped_midway_says_so_and_keeps_every_diagnostics_row(tmp_path, monkeypatch):

@@ -5,7 +5,7 @@ A directory is used only if it is new, empty, or holds an earlier gpusph run (it
 a user wrote there is touched, and of an earlier run only its own snapshots (``snapshot_NNNN.hdf5``) are
 removed, after this run's backend is built, so a run that fails to start loses nothing. One run at a time: a
 lock file holding the writer's process id; a second run into the same directory is refused while that process
-lives (a lock left by a killed run is taken over).
+lives (a lock left by a killed run is taken over, and the temporary files that run left are removed).
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from ..errors import UserError
 MARKER = "gpusph_run.json"
 LOCK = ".gpusph.lock"
 OWN_SNAPSHOT = re.compile(r"snapshot_\d{4,}\.hdf5")  # io.snapshot.snapshot_name
+TEMPORARY = re.compile(r"\..+\.tmp-(\d+)(\.[^.]+)?")  # io.diagnostics.atomic_path's, with the writer's pid
 
 
 def _alive(pid: int) -> bool:
@@ -71,6 +72,7 @@ class RunDirectory:
             with os.fdopen(handle, "w") as f:
                 f.write(str(os.getpid()))
             self.held = True
+            self._remove_dead_temporaries()
             return
         raise UserError(f"--out {out}: cannot take its lock file {LOCK}")
 
@@ -80,6 +82,13 @@ class RunDirectory:
                 return int(f.read().strip() or "0") or None
         except (OSError, ValueError):
             return None
+
+    def _remove_dead_temporaries(self) -> None:
+        """Half-written files of a run that was killed (a live writer's are left alone)."""
+        for name in os.listdir(self.path):
+            match = TEMPORARY.fullmatch(name)
+            if match and not _alive(int(match.group(1))):
+                os.remove(os.path.join(self.path, name))
 
     def clear_earlier(self) -> None:
         """Remove the earlier run's snapshots (this run writes its own), no other file."""
