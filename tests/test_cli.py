@@ -265,3 +265,14 @@ def test_a_full_disk_is_one_line_and_keeps_what_was_written(tmp_path, monkeypatc
     assert _snapshots(out) == ["snapshot_0000.hdf5", "snapshot_0001.hdf5"]
     assert read_snapshot(out / "snapshot_0001.hdf5")["header"]["Time"] == pytest.approx(0.01)
     assert not [name for name in os.listdir(out) if ".tmp-" in name]
+
+
+def test_a_render_without_a_display_is_quiet(tmp_path):
+    """Off-screen through EGL where there is no X server: a PNG, and no "bad X server connection" warning."""
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "VTK_DEFAULT_OPENGL_WINDOW")}
+    code = ("import numpy as np; from gpusph.render.particles import render_particles; "
+            "render_particles(np.random.default_rng(0).uniform(0, 1, (50, 3)), np.arange(50.0), 'cloud.png')")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, env=env)
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / "cloud.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "bad X server" not in result.stderr + result.stdout

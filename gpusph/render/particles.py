@@ -12,6 +12,10 @@ from ..io.diagnostics import atomic_path
 def render_particles(positions: np.ndarray, values: np.ndarray, path: str, label: str = "density",
                      window_size=(1000, 600), point_size: float = 6.0, clim=None, camera=None) -> str:
     os.environ.setdefault("PYVISTA_OFF_SCREEN", "true")
+    if not os.environ.get("DISPLAY"):
+        # no X server: VTK would first try one ("bad X server connection") before rendering off-screen;
+        # EGL renders without it (set VTK_DEFAULT_OPENGL_WINDOW to choose another, e.g. vtkOSOpenGLRenderWindow)
+        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     import pyvista as pv
 
     pv.OFF_SCREEN = True
