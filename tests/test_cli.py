@@ -276,3 +276,14 @@ def test_a_render_without_a_display_is_quiet(tmp_path):
     assert result.returncode == 0, result.stderr
     assert (tmp_path / "cloud.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "bad X server" not in result.stderr + result.stdout
+
+
+def test_json_output_is_json_only_on_taichi(tmp_path):
+    """``--json`` prints the summary alone on stdout (Taichi's start-up line goes to stderr)."""
+    import json
+
+    result = gpusph("run", "sod", "--dim", "1", "--n", "160", "--t-end", "0.01", "--backend", "taichi", "--json",
+                    "--quiet", "--out", str(tmp_path / "run"))
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout)
+    assert summary["backend"] == "taichi" and summary["time"] == pytest.approx(0.01)

@@ -6,7 +6,9 @@ of the shared source keep their precision before ``real()`` casts them.
 """
 
 
+import contextlib
 import os
+import sys
 from typing import Any, Callable
 
 import numpy as np
@@ -26,8 +28,10 @@ def _import_taichi(device: str):
 
     if _initialised_arch != device:
         arch = ti.cuda if device == "cuda" else ti.cpu
-        ti.init(arch=arch, default_fp=ti.f64, default_ip=ti.i32, offline_cache=True,
-                enable_fallback=True)
+        # ti.init prints "[Taichi] Starting on arch=..." to stdout: to stderr instead, so that stdout holds only
+        # what gpusph prints (``--json`` output parses)
+        with contextlib.redirect_stdout(sys.stderr):
+            ti.init(arch=arch, default_fp=ti.f64, default_ip=ti.i32, offline_cache=True, enable_fallback=True)
         if device == "cuda" and ti.lang.impl.current_cfg().arch != ti.cuda:
             _initialised_arch = None
             raise UserError("--device cuda: Taichi finds no CUDA device on this machine (use --device cpu)")
