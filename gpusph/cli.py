@@ -37,6 +37,8 @@ def _add_run_options(p: argparse.ArgumentParser, scene) -> None:
     p.add_argument("--set", dest="settings", action="append", default=[], metavar="KEY=VALUE",
                    help="a physics parameter (gamma, alpha, kernel, n_neighbours, courant, balsara, viscosity, "
                         f"h_tolerance, ...) or a scene setting ({', '.join(scene.SETTINGS)})")
+    p.add_argument("--threads", type=int, default=None,
+                   help="CPU threads of the Taichi backend (default: every core; Warp's CPU backend uses one)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
 
@@ -282,6 +284,10 @@ def main(argv=None) -> int:
         from .scenes import SCENES
 
         signal.signal(signal.SIGTERM, _terminate)
+        if args.threads is not None:
+            if args.threads < 1:
+                raise UserError(f"--threads must be at least 1 (got {args.threads})")
+            os.environ["GPUSPH_THREADS"] = str(args.threads)
         dim = args.dim or SCENES[args.scene].DIMS[0]
         if args.out is not None and not args.out.strip():
             raise UserError("--out: an empty path (leave the option out for runs/<scene>_<dim>d)")

@@ -80,6 +80,7 @@ def test_rerun_into_own_output_is_allowed_but_foreign_files_are_kept(tmp_path):
     (["run", "sod", "--set", "n_neighbours=inf"], "finite"),
     (["run", "sod", "--set", "gamma=inf"], "finite"),
     (["bench", "throughput", "--steps", "0"], "at least 1"),
+    (["run", "sod", "--threads", "0"], "--threads must be at least 1"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, args, message):
     result = gpusph(*args, "--out", str(tmp_path / "x")) if args[0] == "run" and len(args) > 2 else gpusph(*args)
@@ -287,3 +288,18 @@ def test_json_output_is_json_only_on_taichi(tmp_path):
     assert result.returncode == 0, result.stderr
     summary = json.loads(result.stdout)
     assert summary["backend"] == "taichi" and summary["time"] == pytest.approx(0.01)
+
+
+def test_the_thread_count_leaves_the_result_to_the_bit(tmp_path):
+    """``--threads 1`` against every core on Taichi: the same snapshot, dataset by dataset (every sum is a
+    gather in a fixed order)."""
+    runs = {}
+    for threads in ("1", None):
+        out = tmp_path / f"threads-{threads}"
+        extra = ["--threads", threads] if threads else []
+        result = gpusph("run", "sod", "--dim", "1", "--n", "160", "--t-end", "0.02", "--backend", "taichi",
+                        "--out", str(out), "--quiet", *extra)
+        assert result.returncode == 0, result.stderr
+        runs[threads] = read_snapshot(out / "snapshot_0001.hdf5")
+    for key in ("Coordinates", "Velocities", "Density", "SmoothingLength", "InternalEnergy"):
+        np.testing.assert_array_equal(runs["1"][key], runs[None][key])

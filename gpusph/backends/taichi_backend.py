@@ -30,8 +30,12 @@ def _import_taichi(device: str):
         arch = ti.cuda if device == "cuda" else ti.cpu
         # ti.init prints "[Taichi] Starting on arch=..." to stdout: to stderr instead, so that stdout holds only
         # what gpusph prints (``--json`` output parses)
+        threads = {}
+        if os.environ.get("GPUSPH_THREADS"):  # --threads: the CPU backend's worker threads
+            threads["cpu_max_num_threads"] = int(os.environ["GPUSPH_THREADS"])
         with contextlib.redirect_stdout(sys.stderr):
-            ti.init(arch=arch, default_fp=ti.f64, default_ip=ti.i32, offline_cache=True, enable_fallback=True)
+            ti.init(arch=arch, default_fp=ti.f64, default_ip=ti.i32, offline_cache=True, enable_fallback=True,
+                    **threads)
         if device == "cuda" and ti.lang.impl.current_cfg().arch != ti.cuda:
             _initialised_arch = None
             raise UserError("--device cuda: Taichi finds no CUDA device on this machine (use --device cpu)")
