@@ -236,9 +236,10 @@ class Launches:
         self.arrays = arrays
 
     def __call__(self, name: str, n: int, **given) -> None:
-        if name not in self.kernels:
+        compiled = self.kernels.get(name)
+        if compiled is None:
             raise RuntimeError(f"kernel '{name}' is not compiled in this configuration (its launch's 'when')")
-        kernel, arguments = self.kernels[name]
+        kernel, arguments = compiled
         arrays = self.arrays
         kernel(n, *[given[a] if a in given else arrays[a] for a in arguments])
 

@@ -28,11 +28,11 @@ def _import_taichi(device: str):
 
     if _initialised_arch != device:
         arch = ti.cuda if device == "cuda" else ti.cpu
-        # ti.init prints "[Taichi] Starting on arch=..." to stdout: to stderr instead, so that stdout holds only
-        # what gpusph prints (``--json`` output parses)
         threads = {}
         if os.environ.get("GPUSPH_THREADS"):  # --threads: the CPU backend's worker threads
             threads["cpu_max_num_threads"] = int(os.environ["GPUSPH_THREADS"])
+        # ti.init prints "[Taichi] Starting on arch=..." to stdout: to stderr instead, so that stdout holds only
+        # what gpusph prints (``--json`` output parses)
         with contextlib.redirect_stdout(sys.stderr):
             ti.init(arch=arch, default_fp=ti.f64, default_ip=ti.i32, offline_cache=True, enable_fallback=True,
                     **threads)

@@ -7,8 +7,13 @@ import csv
 import io
 import json
 import os
+import re
 
 COLUMNS = ("step", "time", "dt", "E_kin", "E_int", "E_tot", "px", "py", "pz", "mass", "h_max", "active", "E_pot")
+
+
+# atomic_path's temporary names: hidden, the writer's process id in them (a killed writer's can be told apart)
+TEMPORARY_NAME = re.compile(r"\..+\.tmp-(\d+)(\.[^.]+)?")
 
 
 @contextlib.contextmanager

@@ -11,14 +11,13 @@ lives (a lock left by a killed run is taken over, and the temporary files that r
 from __future__ import annotations
 
 import os
-import re
 
 from ..errors import UserError
+from .diagnostics import TEMPORARY_NAME
+from .snapshot import SNAPSHOT_NAME
 
 MARKER = "gpusph_run.json"
 LOCK = ".gpusph.lock"
-OWN_SNAPSHOT = re.compile(r"snapshot_\d{4,}\.hdf5")  # io.snapshot.snapshot_name
-TEMPORARY = re.compile(r"\..+\.tmp-(\d+)(\.[^.]+)?")  # io.diagnostics.atomic_path's, with the writer's pid
 
 
 def _alive(pid: int) -> bool:
@@ -86,14 +85,14 @@ class RunDirectory:
     def _remove_dead_temporaries(self) -> None:
         """Half-written files of a run that was killed (a live writer's are left alone)."""
         for name in os.listdir(self.path):
-            match = TEMPORARY.fullmatch(name)
+            match = TEMPORARY_NAME.fullmatch(name)
             if match and not _alive(int(match.group(1))):
                 os.remove(os.path.join(self.path, name))
 
     def clear_earlier(self) -> None:
         """Remove the earlier run's snapshots (this run writes its own), no other file."""
         for name in os.listdir(self.path):
-            if OWN_SNAPSHOT.fullmatch(name):
+            if SNAPSHOT_NAME.fullmatch(name):
                 os.remove(os.path.join(self.path, name))
 
     def release(self) -> None:

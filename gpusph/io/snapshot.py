@@ -21,6 +21,7 @@ a half-written snapshot and a failed rewrite leaves the old file intact.
 
 import io
 import os
+import re
 
 import h5py
 import numpy as np
@@ -41,6 +42,9 @@ STANDARD_DATASETS = {"Coordinates": 2, "Velocities": 2, "Masses": 1, "InternalEn
 def snapshot_name(index):
     """File name of snapshot number ``index``: ``snapshot_%04d.hdf5``."""
     return "snapshot_%04d.hdf5" % index
+
+
+SNAPSHOT_NAME = re.compile(r"snapshot_\d{4,}\.hdf5")  # every name snapshot_name gives
 
 
 def _float_array(name, value, ndim, n):

@@ -62,7 +62,8 @@ FORMULA = "formula"
 LOOP = "loop"
 WALK_ARGUMENTS = ("cell_start", "cell_end", "params", "iparams")
 SYMMETRIC_WALK_ARGUMENTS = WALK_ARGUMENTS + ("cell_h_max",)
-WALKS = ("neighbours", "neighbours_symmetric")
+SYMMETRIC_WALK = "neighbours_symmetric"
+WALKS = ("neighbours", SYMMETRIC_WALK)
 PARAMETER_ROWS = ("params", "iparams")
 
 
@@ -222,7 +223,7 @@ class _ExpandWalks(ast.NodeTransformer):
         if len(call.args) != 2 or call.keywords or node.orelse:
             raise SyntaxError(f"the neighbour walk is 'for j in {call.func.id}(centre, radius):' with no else")
         self.count += 1
-        symmetric = call.func.id == "neighbours_symmetric"
+        symmetric = call.func.id == SYMMETRIC_WALK
         self.symmetric |= symmetric
         return _walk_nest(node.target, call.args[0], call.args[1], node.body, self.walk, self.count, self.levels,
                           self.skin, symmetric)
