@@ -260,15 +260,23 @@ def compile_launches(backend, config: KernelConfig) -> dict[str, tuple[Callable,
                                     constant=backend.constant)
         kinds = argument_kinds()
         launches = {}
+        eager = []  # the launches a step may make: compiled now
         for item in items:
             when = getattr(item, "gpusph_when", None)
             if when is not None and not getattr(config, when):
                 continue  # never launched in this configuration: not compiled
             arguments = codegen.argument_names(item)[1:]
+            names = [item.__name__]
             launches[item.__name__] = (backend.make_kernel(item, kinds, namespace), arguments)
             if config.individual_steps and getattr(item, "gpusph_active", False):
-                launches[codegen.active_name(item.__name__)] = (
-                    backend.make_kernel(item, kinds, namespace, over=codegen.ACTIVE_LIST),
-                    (codegen.ACTIVE_LIST, *arguments))
+                names.append(codegen.active_name(item.__name__))
+                launches[names[-1]] = (backend.make_kernel(item, kinds, namespace, over=codegen.ACTIVE_LIST),
+                                       (codegen.ACTIVE_LIST, *arguments))
+            if getattr(item, "gpusph_eager", True):
+                eager += names
+        stand_in = {kind: backend.array(kind, 1) for kind in set(kinds.values())}
+        for name in eager:  # so that no first launch pauses a run to compile
+            launch, arguments = launches[name]
+            backend.compile_now(launch, [stand_in[kinds[a]] for a in arguments])
         cache[key] = launches
     return cache[key]

@@ -32,7 +32,7 @@ NUMPY_VOCABULARY = {
     "vec2i": lambda a, b: np.array([a, b], dtype=np.int64), "sqrt": np.sqrt, "pow": np.power, "exp": np.exp,
     "floor": np.floor, "fabs": np.abs, "fmin": np.minimum, "fmax": np.maximum, "static": bool,
     "dot": lambda a, b: np.sum(np.asarray(a) * np.asarray(b), axis=-1), "cross": np.cross,
-    "atomic_inc": _atomic_inc, "atomic_max": _atomic_max,
+    "atomic_inc": _atomic_inc, "atomic_max": _atomic_max, "COALESCED": False,
 }
 
 

@@ -86,3 +86,30 @@ def test_only_the_launches_a_configuration_needs_are_compiled(backend):
     assert not {"kick_drift", "kick", "reorder"} & set(individual)
     with pytest.raises(RuntimeError, match="not compiled in this configuration"):
         Launches(global_step, {})("drift", 4)
+
+
+@pytest.mark.parametrize("device", ["cpu", pytest.param("cuda", marks=pytest.mark.skipif(
+    not cuda_available(), reason="no CUDA device"))])
+def test_taichi_short_cuts_equal_its_plain_call_path(device):
+    """The Taichi backend's launches past Taichi's Python call path and, on the CPU, its transfers through host
+    views change nothing: a run with individual time steps (launches over the active list, uploads and reads of
+    the parameter rows and counts every sub-step) equals the plain path's to the bit."""
+    from gpusph.backends.taichi_backend import TaichiBackend
+    from gpusph.run import build_scene
+    from gpusph.simulation import Simulation
+
+    states = []
+    for fast in (True, False):
+        backend = TaichiBackend(device, "f32")
+        backend.fast_launch = fast
+        setup = build_scene("sedov", 3, 16, ["time_steps=individual"])[0]
+        sim = Simulation(setup.particles, setup.domain, setup.parameters, backend=backend)
+        sim.run(0.01, max_steps=60)
+        used = ("drift", "density_pass_active", "force_pass_active", "reduce", "wake")
+        ready = [sim.launches.kernels[name][0].fast for name in used]
+        assert all(f.ready for f in ready) if fast else ready == [None] * len(used)
+        states.append((sim.particles(), sim.step_count, sim.updates))
+    (fast_data, fast_steps, fast_updates), (plain_data, plain_steps, plain_updates) = states
+    assert fast_steps == plain_steps > 10 and fast_updates == plain_updates
+    for key in ("pos", "vel", "rho", "h", "entropy", "ids"):
+        np.testing.assert_array_equal(fast_data[key], plain_data[key], err_msg=key)

@@ -1,6 +1,6 @@
 """Run a matrix of scenes with the gpusph on sys.path and write the sha256 of every snapshot dataset and of the
 diagnostics (a refactor is checked bit for bit by comparing two such files with snapshot_digest_compare.py).
-Usage: [DIGEST_SET=key=value,...] python docs/bench/snapshot_digest.py OUT_DIR [all|full|short|label,label]"""
+Usage: [DIGEST_SET=key=value,...] [DIGEST_BACKENDS=warp,taichi] python docs/bench/snapshot_digest.py OUT_DIR [all|full|short|label,label]"""
 import hashlib, json, os, shutil, subprocess, sys, glob
 import h5py
 
@@ -39,7 +39,7 @@ if WHICH not in ("all", "full", "short"):
 result = {}
 if os.path.exists(os.path.join(OUT, "digest.json")):
     result = json.load(open(os.path.join(OUT, "digest.json")))
-for backend in ("warp", "taichi"):
+for backend in os.environ.get("DIGEST_BACKENDS", "warp,taichi").split(","):
     for label, args in runs:
         key = f"{label}/{backend}"
         out = os.path.join(OUT, key)

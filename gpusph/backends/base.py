@@ -49,6 +49,11 @@ class Backend:
         With ``over`` the kernel takes that index array first and runs item(over[k], *arrays) for k < n."""
         raise NotImplementedError
 
+    def compile_now(self, launch: Callable, arrays: list) -> None:
+        """Compile one launch of ``make_kernel`` now, ``arrays`` of its arguments' kinds standing in for the
+        real ones, where the framework would compile it only at its first launch. By default nothing: Warp
+        builds a configuration's whole module at the first launch of any of its kernels."""
+
     def configure_module(self, name: str) -> None:
         """Framework options for the compiled module of one configuration (none by default)."""
 

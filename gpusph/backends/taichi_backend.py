@@ -3,10 +3,20 @@
 Taichi's CPU backend is multithreaded: the outermost loop of a kernel runs in parallel. Taichi is initialised
 once per process for one architecture, with float64 as the default float type so that the float64 constants
 of the shared source keep their precision before ``real()`` casts them.
+
+The host costs of a launch: Taichi's own call path checks and converts every argument in Python on every call
+(tens of microseconds per array argument), and copies an array to or from the host through a kernel launch of
+its own. A step of individual time steps makes tens of launches and transfers, many over few particles, so
+that on the CPU this host work rivalled the kernels. Two short cuts, both through Taichi 1.7.4's (its last
+release's) program interface, and both checked against the plain path to the bit (tests/test_backends.py):
+``FastLaunch`` fills the compiled kernel's launch context directly (the arguments' types are fixed per
+configuration, so Taichi's per-call type dispatch always picks the kernel compiled first), and on the CPU the
+arrays are read and written through numpy views of their host memory.
 """
 
 
 import contextlib
+import ctypes
 import os
 import sys
 from typing import Any, Callable
@@ -52,6 +62,9 @@ class TaichiBackend(Backend):
         self.real = ti.f64 if precision == "f64" else ti.f32
         self.vec = ti.types.vector(3, self.real)
         self._dtypes = {fields.REAL: self.real, fields.VEC: self.vec, fields.INT: ti.i32}
+        # GPUSPH_TAICHI_LAUNCH=plain: every launch and transfer through Taichi's own call path
+        self.fast_launch = os.environ.get("GPUSPH_TAICHI_LAUNCH", "fast") != "plain"
+        self._views: dict[int, tuple] = {}  # id(array) -> (array, its host view), CPU only
 
     def primitives(self) -> dict[str, Any]:
         ti = self.ti
@@ -65,6 +78,7 @@ class TaichiBackend(Backend):
             ti.atomic_max(array[index], value)
 
         return {
+            "COALESCED": self.device == "cuda",
             "real": self.real, "vec3": self.vec, "vec2i": ti.types.vector(2, ti.i32), "to_int": ti.i32, "sqrt": ti.sqrt, "pow": ti.pow, "exp": ti.exp,
             "floor": ti.floor, "fabs": ti.abs, "fmin": ti.min, "fmax": ti.max, "dot": ti.math.dot,
             "cross": ti.math.cross, "static": ti.static, "atomic_inc": atomic_inc, "atomic_max": atomic_max, "ti": ti,
@@ -81,11 +95,27 @@ class TaichiBackend(Backend):
         source = kernel_source(item, kinds, "    for {i} in range(n):\n", "        ", over=over, name=name)
         kernel = self.ti.kernel(codegen.exec_generated(source, namespace, name))
 
+        fast = FastLaunch(self.ti, kernel) if self.fast_launch else None
+
         def launch(n: int, *arrays):
             if n > 0:
-                kernel(n, *arrays)
+                if fast is not None and fast.ready:
+                    fast(n, arrays)
+                else:
+                    kernel(n, *arrays)
+                    if fast is not None:
+                        fast.prepare()
 
+        launch.kernel = kernel
+        launch.fast = fast
         return launch
+
+    def compile_now(self, launch: Callable, arrays: list) -> None:
+        # Taichi compiles a kernel at its first call (and, with the offline cache hot, still runs its Python
+        # front end then): a call over no particles does that without touching an array
+        launch.kernel(0, *arrays)
+        if launch.fast is not None:
+            launch.fast.prepare()
 
     def array(self, kind: str, n: int) -> Any:
         return self.ti.ndarray(dtype=self._dtypes[kind], shape=max(n, 1))
@@ -95,12 +125,36 @@ class TaichiBackend(Backend):
         self.copy_into(array, values)
         return array
 
+    def _host_view(self, array: Any) -> np.ndarray | None:
+        """A numpy view of a CPU array's memory (None on CUDA): reads and writes without a launch."""
+        if self.device != "cpu" or not self.fast_launch:
+            return None
+        view = self._views.get(id(array))
+        if view is None or view[0] is not array:
+            is_int = array.dtype == self.ti.i32
+            shape = tuple(array.shape) + tuple(getattr(array, "element_shape", ()) or ())
+            count = int(np.prod(shape))
+            address = self.ti.lang.impl.get_runtime().prog.get_ndarray_data_ptr_as_int(array.arr)
+            c_type = ctypes.c_int32 if is_int else (ctypes.c_double if self.precision == "f64" else ctypes.c_float)
+            view = (array, np.ctypeslib.as_array((c_type * count).from_address(address)).reshape(shape))
+            self._views[id(array)] = view
+        return view[1]
+
     def to_numpy(self, array: Any) -> np.ndarray:
-        return array.to_numpy()
+        view = self._host_view(array)
+        if view is None:
+            return array.to_numpy()
+        self.ti.sync()
+        return view.copy()
 
     def copy_into(self, target: Any, values: np.ndarray) -> None:
         dtype = np.int32 if target.dtype == self.ti.i32 else self.np_real
-        target.from_numpy(np.ascontiguousarray(values, dtype=dtype))
+        view = self._host_view(target)
+        if view is None:
+            target.from_numpy(np.ascontiguousarray(values, dtype=dtype))
+            return
+        self.ti.sync()
+        view[...] = np.asarray(values, dtype=dtype).reshape(view.shape)
 
     def synchronize(self) -> None:
         self.ti.sync()
@@ -108,3 +162,31 @@ class TaichiBackend(Backend):
     def nbytes(self, array: Any) -> int:
         item = 4 if array.dtype == self.ti.i32 else np.dtype(self.np_real).itemsize
         return int(np.prod(array.shape)) * int(np.prod(getattr(array, "element_shape", ()) or (1,))) * item
+
+
+class FastLaunch:
+    """A kernel's launches past Taichi's Python call path: once the kernel is compiled (its first call), every
+    launch fills a launch context with n and the arrays and hands it to the program, as Taichi's own
+    ``Kernel.launch_kernel`` does for these argument types (an int, then ndarrays without gradients)."""
+
+    def __init__(self, ti, kernel):
+        self.ti, self.kernel = ti, kernel
+        self.ready = False
+
+    def prepare(self) -> None:
+        if self.ready:
+            return
+        compiled = getattr(getattr(self.kernel, "_primal", None), "compiled_kernels", {})
+        if len(compiled) != 1:  # not compiled yet, or for several argument types: keep the plain path
+            return
+        self.program = self.ti.lang.impl.get_runtime().prog
+        self.t_kernel = next(iter(compiled.values()))
+        self.data = self.program.compile_kernel(self.program.config(), self.program.get_device_caps(), self.t_kernel)
+        self.ready = True
+
+    def __call__(self, n: int, arrays) -> None:
+        context = self.t_kernel.make_launch_context()
+        context.set_arg_int((0,), n)
+        for k, array in enumerate(arrays, start=1):
+            context.set_arg_ndarray((k,), array.arr)
+        self.program.launch_kernel(self.data, context)

@@ -50,6 +50,7 @@ class WarpBackend(Backend):
             wp.atomic_max(array, index, value)
 
         return {
+            "COALESCED": self.device == "cuda",
             "real": self.real, "vec3": self.vec, "vec2i": wp.vec2i, "to_int": wp.int32, "sqrt": wp.sqrt, "pow": wp.pow, "exp": wp.exp,
             "floor": wp.floor, "fabs": wp.abs, "fmin": wp.min, "fmax": wp.max, "dot": wp.dot,
             "cross": wp.cross, "static": wp.static, "atomic_inc": atomic_inc, "atomic_max": atomic_max, "wp": wp,

@@ -54,9 +54,10 @@ from typing import Callable, Iterable, Sequence
 
 from .fields import FIELDS
 
-# the names every compiler binds (checked when a backend compiles)
+# the names every compiler binds (checked when a backend compiles); COALESCED: whether the device reads memory
+# fastest where neighbouring threads read neighbouring elements (a GPU) rather than each thread its own run (a CPU)
 VOCABULARY = ("real", "to_int", "vec3", "vec2i", "sqrt", "pow", "exp", "floor", "fabs", "fmin", "fmax", "dot",
-              "cross", "static", "atomic_inc", "atomic_max")
+              "cross", "static", "atomic_inc", "atomic_max", "COALESCED")
 
 FORMULA = "formula"
 LOOP = "loop"
@@ -84,14 +85,17 @@ def loop(f: Callable) -> Callable:
     return f
 
 
-def launch(f: Callable | None = None, *, when: str | None = None) -> Callable:
+def launch(f: Callable | None = None, *, when: str | None = None, eager: bool = True) -> Callable:
     """Mark a loop body as a kernel of the same name: ``for i in range(n): f(i, *arrays)``; ``when`` (a
-    ``KernelConfig`` property) compiles it only into the configurations that launch it."""
+    ``KernelConfig`` property) compiles it only into the configurations that launch it; ``eager = False``
+    leaves it, where a framework compiles at first launch, to its first launch (a diagnostic no step makes)
+    instead of compiling it with the configuration."""
     if f is None:
-        return lambda g: launch(g, when=when)
+        return lambda g: launch(g, when=when, eager=eager)
     f = loop(f)
     f.gpusph_launch = True
     f.gpusph_when = when
+    f.gpusph_eager = eager
     return f
 
 
@@ -131,7 +135,8 @@ def rebind(f: Callable, namespace: dict, annotations: dict | None = None) -> Cal
 
 
 def _copy_marks(f: Callable, g: Callable) -> None:
-    for attribute in ("gpusph_kind", "gpusph_launch", "gpusph_arrays", "gpusph_active", "gpusph_when"):
+    for attribute in ("gpusph_kind", "gpusph_launch", "gpusph_arrays", "gpusph_active", "gpusph_when",
+                      "gpusph_eager"):
         if hasattr(f, attribute):
             setattr(g, attribute, getattr(f, attribute))
 

@@ -292,7 +292,7 @@ def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c
 
 
 # ------------------------------------------------------------------------------------------------ diagnostics
-@launch
+@launch(eager=False)
 def neighbour_count(i, pos, h, counts, cell_start, cell_end, cell_h_max, params, iparams):
     """Diagnostics of the neighbour search at the current h: neighbours within h_i (density pass), within
     max(h_i, h_j) (force pass), and candidates visited; i itself counts in the first only."""

@@ -15,16 +15,24 @@ FLOOR_MARGIN = 1.000001  # a particle within this factor of the energy floor cou
 @loop
 def reduce_block(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local, dt_thermal, status,
                  time_bin, tick_end, grid_level, potential, partials, params, iparams, everything):
-    """Partial sums and extrema of one block of particles. Row b takes particles b, b + T, b + 2T, ... (T rows
-    in all): neighbouring threads read neighbouring particles, so the reads are coalesced on a GPU, and the
-    order of every sum is still fixed. With individual time steps the energies are those of the predicted
+    """Partial sums and extrema of one block of particles. On a GPU row b takes particles b, b + T, b + 2T, ...
+    (T rows in all): neighbouring threads read neighbouring particles, so the reads are coalesced; on a CPU the
+    b-th run of consecutive particles, so that each thread reads whole cache lines of its own. Either way the
+    order of every sum is fixed (the extrema, which steer the run, do not depend on it). With individual time steps the energies are those of the predicted
     (current-time) velocity and thermal variable, the h iteration's loops are counted for the particles
     active at this tick, and the clock's extrema are taken: the deepest bin, the longest time step, the
     fastest drift and the ticks to the next step's end. Unless ``everything``, only what the force pass waits
     for after a density pass is taken (the h iteration's status, the extrema of h); the other slots are
     stale."""
-    stride = iparams[I_REDUCE_ROWS]
-    count = (iparams[I_N] - b + stride - 1) // stride
+    rows = iparams[I_REDUCE_ROWS]
+    first = b
+    stride = rows
+    count = (iparams[I_N] - b + rows - 1) // rows
+    if static(not COALESCED):
+        run = (iparams[I_N] + rows - 1) // rows
+        first = b * run
+        stride = 1
+        count = fmax(fmin(run, iparams[I_N] - first), 0)
     gamma = params[P_GAMMA]
     e_kin = real(0.0)
     e_int = real(0.0)
@@ -45,10 +53,10 @@ def reduce_block(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_
     dt_max = real(0.0)
     speed_max = real(0.0)
     tick_gap = real(FAR)
-    lower = pos[b]
-    upper = pos[b]
+    lower = pos[first]
+    upper = pos[first]
     for t in range(count):
-        k = b + t * stride
+        k = first + t * stride
         h_k = h[k]
         h_max = fmax(h_max, h_k)
         h_min = fmin(h_min, h_k)

@@ -131,16 +131,20 @@ def limiter_scatter(i, pos, h, time_bin, limiter_signal, wake_bin, cell_start, c
                     iparams):
     """The limiter's signal: an active particle gives its new bin to every neighbour (r_ij < max(h_i, h_j)),
     where ``open_step`` found it may matter. An integer maximum: whatever order the threads run in, the
-    result is the same."""
+    result is the same. Only a neighbour that ``wake`` may cut short (its bin more than I_BIN_LIMIT
+    shallower) and that holds no deeper signal yet is written: the maximum is the same, with few atomics
+    (a stale read only lets a write through)."""
     if limiter_signal[i] == 1:
         x_i = pos[i]
         h_i = h[i]
         b_i = time_bin[i]
+        shallowest = b_i - iparams[I_BIN_LIMIT]  # a neighbour in a shallower bin than this is woken
         for j in neighbours_symmetric(x_i, h_i):
-            d = separation(x_i, pos[j], params)
-            h_ij = fmax(h_i, h[j])
-            if dot(d, d) < h_ij * h_ij:
-                atomic_max(wake_bin, j, b_i)
+            if time_bin[j] < shallowest and wake_bin[j] < b_i:
+                d = separation(x_i, pos[j], params)
+                h_ij = fmax(h_i, h[j])
+                if dot(d, d) < h_ij * h_ij:
+                    atomic_max(wake_bin, j, b_i)
 
 
 @launch(when="individual_steps")
