@@ -265,6 +265,8 @@ def _print_summary(summary: dict) -> None:
         print(f"  {key} = {value:.4e}" if isinstance(value, float) else f"  {key} = {value}")
     if summary.get("out"):
         print(f"  wrote {len(summary['snapshots'])} snapshots and diagnostics.csv to {summary['out']}")
+    for warning in summary.get("warnings", []):
+        sys.stderr.write(f"gpusph: warning: {warning}\n")
 
 
 def _terminate(signum, frame):

@@ -21,6 +21,9 @@ from .simulation import Parameters, Simulation
 from .source.fields import snapshot_names
 
 MAX_SNAPSHOTS = 100_000  # a run's snapshot times are an array: more is a typo, not a plan
+# a run without cooling whose total energy moved by more than this says so (the blow-up guard,
+# Parameters.energy_guard, stops it at 0.5); Springel's entropy-wbar row of the Sedov comparison is at 8e-2
+ENERGY_WARNING = 0.05
 
 
 def write_particles(path: str, sim: Simulation, data: dict, parameters: dict) -> None:
@@ -190,6 +193,8 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
     try:
         sim.run(t_end, output_times=output_times, on_output=on_output, on_step=on_step, max_steps=max_steps)
     except BaseException as error:  # the record says so (and the last whole step's time), no row is lost
+        if sim.last.step > rows[-1]["step"]:  # the step the blow-up guard stopped at
+            rows.append(sim.last.row())
         if out:
             write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
             status = "interrupted" if isinstance(error, KeyboardInterrupt) else "failed"
@@ -216,6 +221,10 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
         "thermal_limited_steps": sim.thermal_limited_steps, "floored_particle_steps": sim.floored_particle_steps,
         "momentum": list(final.momentum), "snapshots": snapshots,
     }
+    summary["warnings"] = [f"the total energy changed by {summary['energy_error']:.2g} of its initial value "
+                           f"(above {ENERGY_WARNING:g}): the time steps may be too long for the scheme (lower "
+                           f"--set courant, now {setup.parameters.courant:g})"] if (
+        abs(summary["energy_error"]) > ENERGY_WARNING and sim.config.cooling == "none") else []
     if setup.compare is not None:
         summary["metrics"] = history[-1][1]  # on_output ran at the final time
         summary["history"] = history

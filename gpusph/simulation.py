@@ -49,6 +49,12 @@ TICKS = 2 ** table.TICK_BITS  # ticks of a synchronisation interval
 GRID_SKIN = 0.1
 MAX_WAKE_ROUNDS = 64  # a wake-up spreads one neighbour per round; each round deepens a bin, at most 30 times
 GRID_H_RANGE = 1.25
+# the longest Courant factor allowed: Sod 1D (the hardest of the scenes measured) keeps a bounded energy error
+# up to 0.4 (7.6e-2) and blows up at 0.5; docs/results.md, "Stability"
+COURANT_STABLE = 0.4
+# a time step this far below the run's first one is a collapse, not physics (a collapse under gravity shortens
+# it by 1e3 or so): the run stops instead of crawling on
+DT_COLLAPSE = 1e-12
 
 
 def _bounded(default, low=None, high=None, open_low=False, open_high=False, choices=None):
@@ -92,7 +98,8 @@ class Parameters:
     balsara: bool = False
     kernel: str = _bounded("cubic", choices=kernels.KERNELS)
     n_neighbours: float | None = _bounded(None, low=1.0, open_low=True)  # None: the kernel's default
-    courant: float = _bounded(0.15, low=0.0, high=1.0, open_low=True)  # dt_i = 2 C h_i / v_sig,i (GADGET-2)
+    # dt_i = 2 C h_i / v_sig,i (GADGET-2); at most COURANT_STABLE, where the leapfrog is still stable on a shock
+    courant: float = _bounded(0.15, low=0.0, high=COURANT_STABLE, open_low=True)
     # dt_i <= C_u thermal_i / |d thermal_i/dt| where it falls; None: THERMAL_COURANT where the formulation
     # evolves u (an expansion can drive u below zero), off where it evolves A; 0: off
     thermal_courant: float | None = _bounded(None, low=0.0, high=1.0)
@@ -124,6 +131,9 @@ class Parameters:
     tree_leaf: int = _bounded(8, low=1, high=64)  # a tree node of at most this many particles is a leaf
     gravity_eta: float = _bounded(0.025, low=0.0, open_low=True)  # dt_i <= sqrt(2 eta epsilon / |a_i|)
     reduce_block: int = _bounded(64, low=1)  # particles per row of the first reduction level
+    # the blow-up guard: the run stops where the total energy has grown by more than this fraction of its
+    # initial magnitude (0: off); far above any scheme's honest error, far below a blow-up's growth
+    energy_guard: float = _bounded(0.5, low=0.0)
 
     def check(self) -> None:
         for f in fields(self):
@@ -533,9 +543,31 @@ class Simulation:
                     f"keeps it positive ({red['dt_thermal_min']:.3g}) is below {THERMAL_STALL:g} of the Courant "
                     f"step ({dt_next:.3g}); formulation '{self.parameters.formulation}' drives it negative")
             dt_next = red["dt_thermal_min"]
-        return Diagnostics(step=step, time=self.time, dt=dt, e_kin=red["e_kin"], e_int=red["e_int"],
+        diag = Diagnostics(step=step, time=self.time, dt=dt, e_kin=red["e_kin"], e_int=red["e_int"],
                            momentum=tuple(float(x) for x in red["p"]), mass=red["mass"], h_max=self.h_max,
                            dt_next=dt_next, active=self.n if active is None else active, e_pot=red["e_pot"])
+        if step > 0:
+            self._guard(diag)
+        return diag
+
+    def _guard(self, diag: Diagnostics) -> None:
+        """The blow-up guard, on each step's reduction (no extra work): a non-finite or grown total energy, a
+        collapsed time step. With self-gravity and individual steps the energy is current only where every
+        particle is active (an inactive one's potential is that of its last step)."""
+        first = self.initial
+        self.last = diag  # the step that stopped the run is the run record's last row
+        if math.isfinite(first.dt_next) and not diag.dt_next >= DT_COLLAPSE * first.dt_next:
+            raise SimulationError(f"at t = {self.time:.6g} the time step collapsed to {diag.dt_next:.3g} "
+                                  f"({diag.dt_next / first.dt_next:.3g} of the first step's): the run is blowing up")
+        guard = self.parameters.energy_guard
+        if guard <= 0 or (self.config.uses_gravity and self.individual and diag.active < self.n):
+            return
+        grown = (diag.e_tot - first.e_tot) / max(abs(first.e_tot), 1e-300)
+        if not grown <= guard:  # NaN too
+            raise SimulationError(
+                f"at t = {self.time:.6g} the total energy has grown by {grown:.3g} of its initial value (the "
+                f"guard stops at {guard:g}, --set energy_guard): the run is blowing up; take shorter time "
+                f"steps (--set courant, now {self.parameters.courant:g})")
 
     # ------------------------------------------------------------------ stepping
     def step(self, dt: float) -> Diagnostics:

@@ -1,6 +1,7 @@
 """The command line: snapshots in the GADGET layout, the run log, and one-line errors with exit status 2."""
 
 import csv
+import json
 import os
 import subprocess
 import sys
@@ -81,6 +82,7 @@ def test_rerun_into_own_output_is_allowed_but_foreign_files_are_kept(tmp_path):
     (["run", "sod", "--set", "gamma=inf"], "finite"),
     (["bench", "throughput", "--steps", "0"], "at least 1"),
     (["run", "sod", "--threads", "0"], "--threads must be at least 1"),
+    (["run", "sod", "--set", "courant=0.5"], "courant must be in (0, 0.4]"),  # Sod 1D blows up at 0.5
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, args, message):
     result = gpusph(*args, "--out", str(tmp_path / "x")) if args[0] == "run" and len(args) > 2 else gpusph(*args)
@@ -303,3 +305,34 @@ def test_the_thread_count_leaves_the_result_to_the_bit(tmp_path):
         runs[threads] = read_snapshot(out / "snapshot_0001.hdf5")
     for key in ("Coordinates", "Velocities", "Density", "SmoothingLength", "InternalEnergy"):
         np.testing.assert_array_equal(runs["1"][key], runs[None][key])
+
+
+def test_the_blow_up_guard_stops_a_growing_energy_and_keeps_the_record(tmp_path):
+    """The guard watches each step's total energy (no extra work): past ``energy_guard`` of its initial value
+    the run stops with the cause named (exit 1), every diagnostics row kept up to the step that stopped it,
+    and the record says failed. A guard of 1e-5 stands in for a blow-up: the 2D blast's energy grows by
+    ~1e-3 over the run (a 1e133 growth at courant 1 would stop at the first step past 0.5)."""
+    out = tmp_path / "blast"
+    result = gpusph("run", "sedov", "--dim", "2", "--n", "32", "--backend", "warp", "--set", "energy_guard=1e-5",
+                    "--out", str(out), "--quiet")
+    assert result.returncode == 1 and "Traceback" not in result.stderr
+    assert "the total energy has grown by" in result.stderr and "energy_guard" in result.stderr
+    with open(out / "diagnostics.csv") as f:
+        rows = list(csv.DictReader(f))
+    grown = (float(rows[-1]["E_tot"]) - float(rows[0]["E_tot"])) / abs(float(rows[0]["E_tot"]))
+    assert grown > 1e-5 and all((float(r["E_tot"]) - float(rows[0]["E_tot"])) / abs(float(rows[0]["E_tot"]))
+                                <= 1e-5 for r in rows[:-1])
+    record = json.loads((out / "gpusph_run.json").read_text())
+    assert record["status"] == "failed" and "total energy" in record["error"]
+    assert record["time"] == pytest.approx(float(rows[-1]["time"]))
+
+
+def test_a_long_time_step_warns_at_the_end(tmp_path):
+    """Courant 0.4 (the longest allowed) on Sod 1D: stable, but 6% off in energy, which the run says."""
+    result = gpusph("run", "sod", "--dim", "1", "--n", "160", "--backend", "warp", "--set", "courant=0.4",
+                    "--out", str(tmp_path / "sod"), "--quiet")
+    assert result.returncode == 0
+    assert "warning: the total energy changed by" in result.stderr and "courant" in result.stderr
+    quiet = gpusph("run", "sod", "--dim", "1", "--n", "160", "--backend", "warp", "--out", str(tmp_path / "s2"),
+                   "--quiet")
+    assert quiet.returncode == 0 and "gpusph: warning" not in quiet.stderr
