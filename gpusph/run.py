@@ -17,7 +17,7 @@ from .io.rundir import MARKER, RunDirectory
 from .io.snapshot import STANDARD_DATASETS, snapshot_name, write_snapshot
 from .scenes import SCENES
 from .scenes.base import parse_settings
-from .simulation import Parameters, Simulation
+from .simulation import Parameters, Simulation, check_neighbour_number
 from .source.fields import snapshot_names
 
 MAX_SNAPSHOTS = 100_000  # a run's snapshot times are an array: more is a typo, not a plan
@@ -112,6 +112,7 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
     (``io.rundir.RunDirectory``)."""
     prepared = prepared or build_scene(scene, dim, n, settings)
     t_end, snap_every = run_times(prepared[0], t_end, snap_every, max_steps)
+    check_neighbour_number(prepared[0].particles.mass, prepared[0].parameters, prepared[1])
     arguments = dict(scene=scene, dim=dim, n=n, backend=backend, device=device, precision=precision, t_end=t_end,
                      snap_every=snap_every, settings=settings, progress=progress, max_steps=max_steps,
                      prepared=prepared)

@@ -199,6 +199,25 @@ class Parameters:
                        energy_floor=self.energy_floor is not None)
 
 
+def check_neighbour_number(mass: np.ndarray, parameters: Parameters, dim: int) -> None:
+    """Refuse a neighbour number the Springel & Hernquist (2002) constraint V_d h^d rho_i = M_sph (M_sph =
+    N_ngb times the mean mass) cannot meet: where a particle's own term V_d sigma_d w(0) m_i already reaches
+    M_sph no h converges, whatever max_h_iterations (``kernels.own_weight``)."""
+    n_ngb = parameters.neighbour_number(dim)
+    own = kernels.own_weight(parameters.kernel, dim)
+    mean, heaviest = float(np.mean(mass)), float(np.max(mass))
+    needed = own * heaviest / mean
+    if n_ngb > needed:
+        return
+    count = int(np.sum(own * mass >= n_ngb * mean))
+    equal = heaviest <= mean * (1 + 1e-12)
+    why = (f"a particle's own weight V_d sigma_d w(0) = {own:.4g} ({parameters.kernel}, {dim}D)" if equal else
+           f"the heaviest particles' own weight, {needed:.4g} in units of the mean mass")
+    raise UserError(f"n_neighbours = {n_ngb:g} cannot be met by {count} particles: {why} already reaches it (the "
+                    f"Springel & Hernquist constraint has no solution); use n_neighbours > {needed:.4g}"
+                    + ("" if equal else " or more equal masses"))
+
+
 @dataclass
 class Particles:
     """Host-side particle data (float64), the input of a simulation."""
@@ -320,6 +339,7 @@ class Simulation:
         self.launches = Launches(compile_launches(be, self.config), self.arrays)
 
         n_ngb = parameters.neighbour_number(dim)
+        check_neighbour_number(particles.mass, parameters, dim)
         self.rows = rows = ParameterRows(be, self.arrays)
         rows.set(**{name: getattr(parameters, name) for name, _, _ in table.REAL_PARAMETERS
                     if getattr(parameters, name, None) is not None})
@@ -425,6 +445,23 @@ class Simulation:
         self.backend.synchronize()
         self.phase_times[name] = self.phase_times.get(name, 0.0) + wallclock.perf_counter() - start
 
+    def _unconverged_cause(self, count: int) -> str:
+        """Why the h iteration failed for ``count`` particles: coincident particles (k at one point weigh k own
+        terms, which may reach M_sph), else the iteration's budget."""
+        be, a = self.backend, self.arrays
+        status = be.to_numpy(a["status"]) % table.STATUS["STATUS_ITERATION"]
+        failed = np.flatnonzero(status == table.STATUS["STATUS_NOT_CONVERGED"])
+        pos = be.to_numpy(a["pos"]).astype(np.float64)
+        _, inverse, counts = np.unique(pos, axis=0, return_inverse=True, return_counts=True)
+        shared = counts[inverse.ravel()][failed]
+        if np.any(shared > 1):
+            return (f"h iteration did not converge for {count} particles: {int(np.sum(shared > 1))} of them share "
+                    f"their position with up to {int(shared.max()) - 1} others (k coincident particles weigh k times "
+                    f"{kernels.own_weight(self.parameters.kernel, self.domain.dim):.4g} of the {self.parameters.neighbour_number(self.domain.dim):g} "
+                    "neighbours the constraint asks for); remove the duplicate particles")
+        return (f"h iteration did not converge for {count} particles (raise max_h_iterations or loosen "
+                "h_tolerance)")
+
     def _check_inside(self, pos: np.ndarray) -> None:
         d = self.domain
         for axis in range(3):
@@ -486,8 +523,7 @@ class Simulation:
             red = self.reduction.merge(self.reduction.rows("reduce_smoothing"))
             self.h_loops += red["h_loops"]
             if red["not_converged"] > 0:
-                raise SimulationError(f"h iteration did not converge for {int(red['not_converged'])}"
-                                      " particles (raise max_h_iterations or loosen h_tolerance)")
+                raise SimulationError(self._unconverged_cause(int(red["not_converged"])))
             if red["bad_pressure"] > 0:
                 raise SimulationError(f"the pressure of {int(red['bad_pressure'])} particles is "
                                       f"negative at t = {self.time:.6g}: their thermal energy went negative (a "

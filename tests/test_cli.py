@@ -83,6 +83,7 @@ def test_rerun_into_own_output_is_allowed_but_foreign_files_are_kept(tmp_path):
     (["bench", "throughput", "--steps", "0"], "at least 1"),
     (["run", "sod", "--threads", "0"], "--threads must be at least 1"),
     (["run", "sod", "--set", "courant=0.5"], "courant must be in (0, 0.4]"),  # Sod 1D blows up at 0.5
+    (["run", "sod", "--set", "n_neighbours=2.5"], "use n_neighbours > 2.667"),  # the cubic's own weight in 1D
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, args, message):
     result = gpusph(*args, "--out", str(tmp_path / "x")) if args[0] == "run" and len(args) > 2 else gpusph(*args)
@@ -336,3 +337,29 @@ def test_a_long_time_step_warns_at_the_end(tmp_path):
     quiet = gpusph("run", "sod", "--dim", "1", "--n", "160", "--backend", "warp", "--out", str(tmp_path / "s2"),
                    "--quiet")
     assert quiet.returncode == 0 and "gpusph: warning" not in quiet.stderr
+
+
+def test_an_unsolvable_smoothing_constraint_names_its_cause():
+    """V_d h^d rho_i = M_sph has no solution where a particle's own term V_d sigma_d w(0) m_i reaches M_sph
+    (32/3 for the cubic spline in 3D): too few neighbours or too heavy a particle is refused before the run with
+    the bound; coincident particles (k at a point weigh k own terms) are named when the iteration fails,
+    instead of the advice to raise max_h_iterations."""
+    from gpusph.bench.throughput import uniform_box
+    from gpusph.errors import SimulationError, UserError
+    from gpusph.simulation import Parameters, Particles, Simulation
+
+    box, domain = uniform_box(4096)
+    with pytest.raises(UserError, match=r"n_neighbours = 10 cannot be met by 4096 particles.*n_neighbours > 10.67"):
+        Simulation(box, domain, Parameters(n_neighbours=10.0), backend="warp", precision="f64")
+    Simulation(box, domain, Parameters(n_neighbours=11.0), backend="warp", precision="f64").run(0.001, max_steps=2)
+    heavy = box.mass.copy()
+    heavy[:5] *= 20.0
+    with pytest.raises(UserError, match="cannot be met by 5 particles.*or more equal masses"):
+        Simulation(Particles(pos=box.pos, vel=box.vel, mass=heavy, entropy=box.entropy, h=box.h), domain,
+                   backend="warp", precision="f64")
+    pos = np.concatenate([box.pos] + [box.pos[:10]] * 6)  # 7 particles at each of 10 points: 7 x 10.67 > 48
+    n = len(pos)
+    crowded = Particles(pos=pos, vel=np.zeros_like(pos), mass=np.full(n, 1.0 / n), entropy=np.full(n, 0.6),
+                        h=np.full(n, box.h[0]))
+    with pytest.raises(SimulationError, match="70 of them share their position with up to 6 others"):
+        Simulation(crowded, domain, backend="warp", precision="f64")

@@ -226,6 +226,14 @@ def _pieces(name: str, dim: int):
     return [(1.0, P.polymul(P.polypow([1.0, -1.0], k), poly))]
 
 
+def own_weight(name: str, dim: int) -> float:
+    """V_d sigma_d w(0): a particle's own term of V_d h^d rho_i / m_i, the least that sum can be (every other
+    term is >= 0 and grows with h), so that the Springel & Hernquist (2002) constraint V_d h^d rho_i = M_sph has
+    no solution where it reaches M_sph / m_i (cubic: 8/3, 40/7, 32/3 in 1, 2, 3D)."""
+    w_at_zero = sum(float(coefficients[0]) for _, coefficients in _pieces(name, dim))
+    return float(UNIT_BALL_VOLUME[dim] * kernel_norms(name)[dim] * w_at_zero)
+
+
 def kernel_norms(name: str) -> dict:
     """sigma_d = 1 / (S_d int_0^1 w(u) u^(d-1) du) per dimension, S_d = 2, 2 pi, 4 pi, exactly."""
     from numpy.polynomial import polynomial as P
