@@ -24,6 +24,9 @@ MAX_SNAPSHOTS = 100_000  # a run's snapshot times are an array: more is a typo, 
 # a run without cooling whose total energy moved by more than this says so (the blow-up guard,
 # Parameters.energy_guard, stops it at 0.5); Springel's entropy-wbar row of the Sedov comparison is at 8e-2
 ENERGY_WARNING = 0.05
+# a run projected (from its pace after PROJECTION_AFTER s) to need more than PROJECTION_WARNING s says so once
+PROJECTION_AFTER = 10.0
+PROJECTION_WARNING = 3600.0
 
 
 def write_particles(path: str, sim: Simulation, data: dict, parameters: dict) -> None:
@@ -53,8 +56,18 @@ class RunResult:
         return self.summary.get(key, default)
 
 
+def duration(seconds: float) -> str:
+    """A wall time as people say it: 42 s, 7.5 min, 3.2 h, 12 days."""
+    for unit, size in (("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
+        if seconds >= 2 * size:
+            return f"{seconds / size:.3g} {unit}"
+    return f"{seconds:.2g} s"
+
+
 class Progress:
-    """A one-line progress bar on stderr (a line per 10% when stderr is not a terminal)."""
+    """A one-line progress bar on stderr (a line per 10% when stderr is not a terminal), with the time left at
+    the pace so far; and, whatever ``enabled``, one warning where that pace projects a run of more than
+    PROJECTION_WARNING seconds (measured from PROJECTION_AFTER seconds on)."""
 
     def __init__(self, t_end: float, enabled: bool = True):
         self.t_end, self.enabled = t_end, enabled
@@ -62,22 +75,39 @@ class Progress:
         self.last_print = 0.0
         self.last_decile = -1
         self.start = wallclock.perf_counter()
+        self.t_start = None
+        self.warned = False
+
+    def remaining(self, sim: Simulation, elapsed: float) -> float | None:
+        """Seconds to t_end at the pace so far (None before any simulated time has passed)."""
+        advanced = sim.time - self.t_start
+        return elapsed * (self.t_end - sim.time) / advanced if advanced > 0 else None
 
     def update(self, sim: Simulation) -> None:
+        now = wallclock.perf_counter()
+        if self.t_start is None:
+            self.t_start = sim.time - sim.last.dt  # the first step's start
+        elapsed = now - self.start
+        left = self.remaining(sim, elapsed)
+        if not self.warned and elapsed > PROJECTION_AFTER and left is not None and left > PROJECTION_WARNING:
+            self.warned = True
+            sys.stderr.write(f"{'' if not self.tty or not self.enabled else chr(10)}gpusph: warning: at this pace "
+                             f"(step {sim.step_count}, dt {sim.last.dt:.3g}, {elapsed / max(sim.step_count, 1):.3g} s "
+                             f"a step) the run needs about {duration(left)} more to t = {self.t_end:.4g}; h spans "
+                             f"{sim.h_min:.3g} to {sim.h_max:.3g}\n")
         if not self.enabled:
             return
         fraction = min(sim.time / self.t_end, 1.0) if self.t_end > 0 else 1.0
-        now = wallclock.perf_counter()
         decile = int(fraction * 10)
+        eta = f"  {duration(left)} left" if left is not None and fraction < 1 else ""
         if self.tty and (now - self.last_print > 0.2 or fraction >= 1):
             bar = "#" * int(30 * fraction)
             sys.stderr.write(f"\r[{bar:<30}] t = {sim.time:.4g} / {self.t_end:.4g}  step {sim.step_count}  "
-                             f"{now - self.start:.1f} s")
+                             f"{elapsed:.1f} s{eta}   ")
             sys.stderr.flush()
             self.last_print = now
         elif not self.tty and decile > self.last_decile:
-            sys.stderr.write(f"t = {sim.time:.4g} / {self.t_end:.4g}  step {sim.step_count}  "
-                             f"{now - self.start:.1f} s\n")
+            sys.stderr.write(f"t = {sim.time:.4g} / {self.t_end:.4g}  step {sim.step_count}  {elapsed:.1f} s{eta}\n")
             self.last_decile = decile
 
     def close(self) -> None:
@@ -182,7 +212,7 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
             history.append((s.time, setup.compare(data, s.time)))
         comparing_s += wallclock.perf_counter() - started
 
-    bar = Progress(t_end, progress)
+    bar = Progress(t_end, progress)  # its projection's warning also when quiet
 
     def on_step(diag) -> None:
         rows.append(diag.row())

@@ -363,3 +363,20 @@ def test_an_unsolvable_smoothing_constraint_names_its_cause():
                         h=np.full(n, box.h[0]))
     with pytest.raises(SimulationError, match="70 of them share their position with up to 6 others"):
         Simulation(crowded, domain, backend="warp", precision="f64")
+
+
+def test_a_run_projected_to_take_long_says_so_once(monkeypatch, capsys):
+    """A run whose pace projects more than PROJECTION_WARNING to its end warns once, quiet or not, with the
+    projected time, the step and the h range (a 1e4 density contrast at high resolution ran for 58 days at
+    2.4 s a step without a word). The thresholds are lowered here so that a 0.2 s run trips them."""
+    from gpusph import run
+
+    assert run.duration(42) == "42 s" and run.duration(450) == "7.5 min" and run.duration(5e6) == "57.9 days"
+    monkeypatch.setattr(run, "PROJECTION_AFTER", 0.0)
+    monkeypatch.setattr(run, "PROJECTION_WARNING", 1e-6)
+    run.run_scene("sod", dim=1, n=160, backend="warp", precision="f64", progress=False, max_steps=20)
+    warnings = [line for line in capsys.readouterr().err.splitlines() if "gpusph: warning: at this pace" in line]
+    assert len(warnings) == 1 and "more to t = 0.2" in warnings[0] and "h spans" in warnings[0]
+    monkeypatch.setattr(run, "PROJECTION_WARNING", 3600.0)
+    run.run_scene("sod", dim=1, n=160, backend="warp", precision="f64", progress=False, max_steps=20)
+    assert "at this pace" not in capsys.readouterr().err
