@@ -54,6 +54,19 @@ def build_parser() -> argparse.ArgumentParser:
     for name, module in SCENES.items():
         _add_run_options(scenes.add_parser(name, help=module.DESCRIPTION, description=module.DESCRIPTION), module)
     commands.add_parser("info", help="versions, backends and devices available here")
+    stress = commands.add_parser("stress", help="a battery of hard regimes with pass/fail criteria",
+                                 description="a battery of hard regimes (blasts, implosions, contrasts, unit "
+                                             "scalings, random and clumpy positions, vacuum, kernels at many "
+                                             "neighbours, every formulation), each judged on its outcome, finite "
+                                             "values, particles kept, energy, momentum and h; exit 1 if any fails")
+    stress.add_argument("--quick", action="store_true", help="the quick subset (a minute or two on a 2-core CPU)")
+    stress.add_argument("--backend", default="taichi,warp", help="comma-separated backends")
+    stress.add_argument("--device", default="cpu", help="comma-separated devices (cpu, cuda)")
+    stress.add_argument("--precision", default="f64", help="comma-separated precisions (a case of its own "
+                                                           "precision runs in that)")
+    stress.add_argument("--only", action="append", default=[], metavar="CASE", help="run this case (repeatable)")
+    stress.add_argument("--list", action="store_true", help="list the cases and exit")
+    stress.add_argument("--out", default="stress-results", help="directory for stress.json and stress.md")
     bench = commands.add_parser("bench", help="benchmarks: throughput, run time against error, PySPH")
     kinds = bench.add_subparsers(dest="bench", required=True, parser_class=_Parser)
     for name, text in (("throughput", "particle-steps per second of a uniform periodic 3D box"),
@@ -253,6 +266,29 @@ def _info() -> int:
     return 0
 
 
+def _stress(args) -> int:
+    from . import stress
+    from .io.diagnostics import atomic_write_text, write_json
+
+    if args.list:
+        for case in stress.CASES:
+            print(f"{'quick  ' if case.quick else '       '}{case.name}")
+        return 0
+    records = stress.run_stress(_split(args.backend, BACKENDS), _split(args.device, DEVICES),
+                                _split(args.precision, PRECISIONS), quick=args.quick, only=args.only,
+                                log=lambda line: print(line, flush=True))
+    table = stress.table(records)
+    print(table)
+    os.makedirs(args.out, exist_ok=True)
+    write_json(os.path.join(args.out, "stress.json"), {"cases": records})
+    atomic_write_text(os.path.join(args.out, "stress.md"), table + "\n")
+    failed = stress.failures(records)
+    known = [r for r in records if r["result"] == "known failure"]
+    print(f"{len(records) - len(failed) - len(known)} of {len(records)} passed, {len(known)} known failures "
+          f"(outside the defaults), {len(failed)} failed; wrote {args.out}/stress.json and stress.md")
+    return 1 if failed else 0
+
+
 def _print_summary(summary: dict) -> None:
     print(f"{summary['scene']} {summary['dim']}D: {summary['n_particles']} particles, {summary['steps']} steps to "
           f"t = {summary['time']:.6g} on {summary['backend']}/{summary['device']}/{summary['precision']}")
@@ -281,6 +317,8 @@ def main(argv=None) -> int:
             return _info()
         if args.command == "bench":
             return _bench(args)
+        if args.command == "stress":
+            return _stress(args)
         from .run import run_scene
 
         from .scenes import SCENES
