@@ -64,7 +64,6 @@ class TaichiBackend(Backend):
         self._dtypes = {fields.REAL: self.real, fields.VEC: self.vec, fields.INT: ti.i32}
         # GPUSPH_TAICHI_LAUNCH=plain: every launch and transfer through Taichi's own call path
         self.fast_launch = os.environ.get("GPUSPH_TAICHI_LAUNCH", "fast") != "plain"
-        self._views: dict[int, tuple] = {}  # id(array) -> (array, its host view), CPU only
 
     def primitives(self) -> dict[str, Any]:
         ti = self.ti
@@ -129,16 +128,16 @@ class TaichiBackend(Backend):
         """A numpy view of a CPU array's memory (None on CUDA): reads and writes without a launch."""
         if self.device != "cpu" or not self.fast_launch:
             return None
-        view = self._views.get(id(array))
-        if view is None or view[0] is not array:
+        view = getattr(array, "_gpusph_host_view", None)  # kept on the array: the two go together
+        if view is None:
             is_int = array.dtype == self.ti.i32
             shape = tuple(array.shape) + tuple(getattr(array, "element_shape", ()) or ())
             count = int(np.prod(shape))
             address = self.ti.lang.impl.get_runtime().prog.get_ndarray_data_ptr_as_int(array.arr)
             c_type = ctypes.c_int32 if is_int else (ctypes.c_double if self.precision == "f64" else ctypes.c_float)
-            view = (array, np.ctypeslib.as_array((c_type * count).from_address(address)).reshape(shape))
-            self._views[id(array)] = view
-        return view[1]
+            view = np.ctypeslib.as_array((c_type * count).from_address(address)).reshape(shape)
+            array._gpusph_host_view = view
+        return view
 
     def to_numpy(self, array: Any) -> np.ndarray:
         view = self._host_view(array)
