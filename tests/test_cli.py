@@ -84,6 +84,8 @@ def test_rerun_into_own_output_is_allowed_but_foreign_files_are_kept(tmp_path):
     (["run", "sod", "--threads", "0"], "--threads must be at least 1"),
     (["run", "sod", "--set", "courant=0.5"], "courant must be in (0, 0.4]"),  # Sod 1D blows up at 0.5
     (["run", "sod", "--set", "n_neighbours=2.5"], "use n_neighbours > 2.667"),  # the cubic's own weight in 1D
+    (["run", "sod", "--set", "alpha=1", "--set", "alpha=0.5"], "--set alpha given twice, as '1' and '0.5'"),
+    (["run", "sod", "--dim", "3", "--n", "10", "--set", "glass_tile=5"], "glass_tile = 5 is too small"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, args, message):
     result = gpusph(*args, "--out", str(tmp_path / "x")) if args[0] == "run" and len(args) > 2 else gpusph(*args)

@@ -89,11 +89,15 @@ def parse_value(text: str):
 def parse_settings(pairs, scene_settings: dict) -> tuple[dict, dict]:
     """Split KEY=VALUE pairs into (Parameters overrides, scene settings), checking the keys."""
     physics, scene = {}, dict(scene_settings)
+    given = {}  # key -> the text it was first given: a second, different value is refused, not silently taken
     for pair in pairs or ():
         if "=" not in pair:
             raise UserError(f"--set expects KEY=VALUE, got '{pair}'")
         key, _, text = pair.partition("=")
         key = key.strip().replace("-", "_")
+        if key in given and given[key] != text.strip():
+            raise UserError(f"--set {key} given twice, as '{given[key]}' and '{text.strip()}': give it once")
+        given[key] = text.strip()
         value = parse_value(text.strip())
         if key == "viscosity" and value == "none":  # "viscosity=none" reads as "no artificial viscosity"
             value = False

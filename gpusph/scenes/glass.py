@@ -10,12 +10,15 @@ is made once per machine.
 
 from __future__ import annotations
 
+import math
 import os
 
 import numpy as np
 
+from ..errors import UserError
 from ..grid import Domain
 from ..io.diagnostics import atomic_path
+from ..physics import kernels
 
 
 def cache_dir() -> str:
@@ -45,12 +48,26 @@ def relax_glass(dim: int, per_side: int, seed: int = 0, steps: int = 300, dampin
     return data["pos"][order]
 
 
+def smallest_tile(dim: int) -> int:
+    """The fewest particles per side a glass tile can be relaxed with: h of the default neighbour number,
+    (N_ngb / V_d)^(1/d) spacings, below half the tile with 30% to spare for the random start's voids
+    (measured: 3D relaxes from 6 on, 2D from 6 on; 5 fails in both)."""
+    return math.ceil(2.0 * (kernels.DEFAULT_NEIGHBOURS[dim] / kernels.UNIT_BALL_VOLUME[dim]) ** (1.0 / dim) * 1.3)
+
+
 def glass(dim: int, per_side: int, seed: int = 0) -> np.ndarray:
     """The cached glass tile (made on first use)."""
     path = os.path.join(cache_dir(), f"glass_{dim}d_{per_side}_seed{seed}.npy")
     if os.path.exists(path):
         return np.load(path)
-    positions = relax_glass(dim, per_side, seed)
+    try:
+        positions = relax_glass(dim, per_side, seed)
+    except UserError as error:
+        if "half the periodic box" not in str(error):
+            raise
+        raise UserError(f"glass_tile = {per_side} is too small: a tile of {per_side}^{dim} random points cannot give "
+                        f"each particle its {kernels.DEFAULT_NEIGHBOURS[dim]:g} neighbours within half the tile; "
+                        f"use glass_tile >= {smallest_tile(dim)} (or --set ic=lattice)") from None
     os.makedirs(cache_dir(), exist_ok=True)
     with atomic_path(path) as tmp:
         np.save(tmp, positions)
