@@ -382,3 +382,23 @@ def test_a_run_projected_to_take_long_says_so_once(monkeypatch, capsys):
     monkeypatch.setattr(run, "PROJECTION_WARNING", 3600.0)
     run.run_scene("sod", dim=1, n=160, backend="warp", precision="f64", progress=False, max_steps=20)
     assert "at this pace" not in capsys.readouterr().err
+
+
+def test_a_broken_or_unwritable_glass_cache_does_not_stop_a_run(tmp_path, monkeypatch, capsys):
+    """A truncated cached glass tile is made anew (and the cache healed); a cache directory that cannot be
+    written costs a warning, not the run."""
+    from gpusph.scenes import glass
+
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("GPUSPH_CACHE", str(cache))
+    first = glass.glass(2, 6)
+    path = cache / "glass_2d_6_seed0.npy"
+    path.write_bytes(path.read_bytes()[:100])  # truncated, as a killed writer or a full disk would leave it
+    again = glass.glass(2, 6)
+    np.testing.assert_array_equal(first, again)  # the relaxation is deterministic
+    np.testing.assert_array_equal(np.load(path), first)  # and the cache is whole again
+    blocked = tmp_path / "blocked"
+    blocked.write_text("a file where the cache directory should be")
+    monkeypatch.setenv("GPUSPH_CACHE", str(blocked / "sub"))
+    np.testing.assert_array_equal(glass.glass(2, 6), first)
+    assert "cannot cache the glass tile" in capsys.readouterr().err

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 
 import numpy as np
 
@@ -56,10 +57,16 @@ def smallest_tile(dim: int) -> int:
 
 
 def glass(dim: int, per_side: int, seed: int = 0) -> np.ndarray:
-    """The cached glass tile (made on first use)."""
+    """The cached glass tile (made on first use; a cached file that does not load as the tile is made anew, and
+    a cache that cannot be written only costs the next run the relaxation)."""
     path = os.path.join(cache_dir(), f"glass_{dim}d_{per_side}_seed{seed}.npy")
     if os.path.exists(path):
-        return np.load(path)
+        try:
+            positions = np.load(path)
+            if positions.shape == (per_side ** dim, 3) and np.all(np.isfinite(positions)):
+                return positions
+        except (OSError, ValueError, EOFError):  # truncated or not an array: made anew below
+            pass
     try:
         positions = relax_glass(dim, per_side, seed)
     except UserError as error:
@@ -68,9 +75,13 @@ def glass(dim: int, per_side: int, seed: int = 0) -> np.ndarray:
         raise UserError(f"glass_tile = {per_side} is too small: a tile of {per_side}^{dim} random points cannot give "
                         f"each particle its {kernels.DEFAULT_NEIGHBOURS[dim]:g} neighbours within half the tile; "
                         f"use glass_tile >= {smallest_tile(dim)} (or --set ic=lattice)") from None
-    os.makedirs(cache_dir(), exist_ok=True)
-    with atomic_path(path) as tmp:
-        np.save(tmp, positions)
+    try:
+        os.makedirs(cache_dir(), exist_ok=True)
+        with atomic_path(path) as tmp:
+            np.save(tmp, positions)
+    except OSError as error:  # a read-only or full cache: the run goes on with the glass it made
+        sys.stderr.write(f"gpusph: warning: cannot cache the glass tile in {cache_dir()} ({error.strerror or error});"
+                         " it will be made again next time (set GPUSPH_CACHE to a writable directory)\n")
     return positions
 
 
