@@ -34,6 +34,11 @@ def _add_run_options(p: argparse.ArgumentParser, scene) -> None:
     p.add_argument("--out", default=None, help=f"output directory (default: runs/{scene.NAME}_<dim>d)")
     p.add_argument("--snap-every", type=float, default=None, help="time between snapshots (default: the scene's)")
     p.add_argument("--max-steps", type=int, default=None, help="stop after this many steps")
+    p.add_argument("--resume", default=None, metavar="DIR",
+                   help="continue the run in DIR from its checkpoint (written at every snapshot and where a run is "
+                        "stopped: Ctrl-C, SIGTERM, a file DIR/STOP); the result equals the uninterrupted run's")
+    p.add_argument("--checkpoint-every", type=float, default=None, metavar="MINUTES",
+                   help="also write a checkpoint every this many minutes of wall time")
     p.add_argument("--set", dest="settings", action="append", default=[], metavar="KEY=VALUE",
                    help="a physics parameter (gamma, alpha, kernel, n_neighbours, courant, balsara, viscosity, "
                         f"h_tolerance, ...) or a scene setting ({', '.join(scene.SETTINGS)})")
@@ -305,6 +310,16 @@ def _print_summary(summary: dict) -> None:
         sys.stderr.write(f"gpusph: warning: {warning}\n")
 
 
+def _resume_hint(args) -> str:
+    """Where a stopped run left a checkpoint: how to go on."""
+    from .io.checkpoint import CHECKPOINT_NAME
+
+    out = getattr(args, "resume", None) or getattr(args, "out", None)
+    if args.command != "run" or not out or not os.path.exists(os.path.join(out, CHECKPOINT_NAME)):
+        return ""
+    return f"; continue with: gpusph run {args.scene} --resume {out}"
+
+
 def _terminate(signum, frame):
     raise Terminated()
 
@@ -331,10 +346,17 @@ def main(argv=None) -> int:
         dim = args.dim or SCENES[args.scene].DIMS[0]
         if args.out is not None and not args.out.strip():
             raise UserError("--out: an empty path (leave the option out for runs/<scene>_<dim>d)")
-        out = args.out or os.path.join("runs", f"{args.scene}_{dim}d")
+        out = args.resume or args.out or os.path.join("runs", f"{args.scene}_{dim}d")
+        if args.resume and args.out and os.path.abspath(args.out) != os.path.abspath(args.resume):
+            raise UserError("--resume DIR continues the run in DIR: leave --out out")
+        if args.checkpoint_every is not None and not args.checkpoint_every > 0:
+            raise UserError(f"--checkpoint-every must be > 0 minutes (got {args.checkpoint_every})")
         summary = run_scene(args.scene, dim=dim, n=args.n, backend=args.backend, device=args.device,
                             precision=args.precision, t_end=args.t_end, out=out, snap_every=args.snap_every,
-                            settings=args.settings, progress=not args.quiet, max_steps=args.max_steps).summary
+                            settings=args.settings, progress=not args.quiet, max_steps=args.max_steps,
+                            resume=bool(args.resume),
+                            checkpoint_every=None if args.checkpoint_every is None else 60 * args.checkpoint_every
+                            ).summary
         summary["out"] = out
         if args.json:
             print(json.dumps(summary, indent=2, default=float))
@@ -352,10 +374,10 @@ def main(argv=None) -> int:
                          "written before is kept\n")
         return 1
     except Terminated:
-        sys.stderr.write("gpusph: terminated (SIGTERM)\n")
+        sys.stderr.write(f"gpusph: terminated (SIGTERM){_resume_hint(args)}\n")
         return 128 + signal.SIGTERM
     except KeyboardInterrupt:
-        sys.stderr.write("gpusph: interrupted\n")
+        sys.stderr.write(f"gpusph: interrupted{_resume_hint(args)}\n")
         return 130
 
 

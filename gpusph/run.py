@@ -12,8 +12,10 @@ import numpy as np
 
 from . import __version__
 from .errors import UserError
-from .io.diagnostics import write_diagnostics, write_json
-from .io.rundir import MARKER, RunDirectory
+from .errors import Terminated
+from .io.checkpoint import read_checkpoint, write_checkpoint
+from .io.diagnostics import read_diagnostic_rows, write_diagnostics, write_json
+from .io.rundir import MARKER, STOP_FILE, RunDirectory
 from .io.snapshot import STANDARD_DATASETS, snapshot_name, write_snapshot
 from .scenes import SCENES
 from .scenes.base import parse_settings
@@ -115,6 +117,41 @@ class Progress:
             sys.stderr.write("\n")
 
 
+class StopRequests:
+    """Ctrl-C, SIGTERM and a STOP file, taken at the end of the step under way (``requested``) so that the
+    run's state is whole when it is written; a second Ctrl-C stops at once. Installed only in the main thread
+    (signals cannot be caught elsewhere)."""
+
+    def __init__(self, stop_file: str | None):
+        self.stop_file, self.pending, self.saved = stop_file, None, {}
+
+    def __enter__(self):
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            for signum, cause in ((signal.SIGINT, KeyboardInterrupt), (signal.SIGTERM, Terminated)):
+                self.saved[signum] = signal.signal(signum, lambda *_, c=cause: self._request(c))
+        return self
+
+    def _request(self, cause) -> None:
+        if self.pending is KeyboardInterrupt and cause is KeyboardInterrupt:
+            raise KeyboardInterrupt  # the second Ctrl-C: now
+        self.pending = cause
+
+    def requested(self):
+        if self.pending is None and self.stop_file and os.path.exists(self.stop_file):
+            os.remove(self.stop_file)
+            self.pending = KeyboardInterrupt
+        return None if self.pending is None else self.pending()
+
+    def __exit__(self, *exc) -> None:
+        import signal
+
+        for signum, handler in self.saved.items():
+            signal.signal(signum, handler)
+
+
 def build_scene(scene: str, dim: int | None = None, n: int | None = None, settings=()):
     if scene not in SCENES:
         raise UserError(f"unknown scene '{scene}' (choose from {', '.join(SCENES)})")
@@ -134,18 +171,32 @@ def build_scene(scene: str, dim: int | None = None, n: int | None = None, settin
 def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend: str | None = None,
               device: str | None = None, precision: str = "f64", t_end: float | None = None,
               out: str | None = None, snap_every: float | None = None, settings=(), progress: bool = True,
-              max_steps: int | None = None, prepared: tuple | None = None) -> RunResult:
+              max_steps: int | None = None, prepared: tuple | None = None, resume: bool = False,
+              checkpoint_every: float | None = None) -> RunResult:
     """Run a scene; returns a summary (metrics against the reference, timings, conservation). Its
     ``history`` holds (time, metrics) at t = 0 and every snapshot time, with or without ``out``; ``metrics``
     is the last of them. ``prepared``: what ``build_scene`` returned for these arguments, when the caller
     needed the setup before the run (it is not built again). ``out`` is locked for the run
-    (``io.rundir.RunDirectory``)."""
+    (``io.rundir.RunDirectory``); the run writes ``out/checkpoint.hdf5`` at every snapshot, every
+    ``checkpoint_every`` seconds of wall time and where it is stopped (Ctrl-C, SIGTERM, a file ``out/STOP``: at the
+    end of the step under way), and ``resume`` continues the run in ``out`` from it (the scene, its settings,
+    backend, device and precision are the checkpoint's), to the bit as the uninterrupted run."""
+    if resume:
+        if not out:
+            raise UserError("--resume needs the run's directory")
+        _, _, record = read_checkpoint(out)
+        if record["scene"] != scene:
+            raise UserError(f"--resume {out}: the checkpoint is of scene {record['scene']}, not {scene}")
+        scene, dim, n, settings = record["scene"], record["dim"], record["n"], record["settings"]
+        backend, device, precision = record["backend"], record["device"], record["precision"]
+        snap_every = record["snap_every"] if snap_every is None else snap_every
+        t_end = record["t_end"] if t_end is None else t_end
     prepared = prepared or build_scene(scene, dim, n, settings)
     t_end, snap_every = run_times(prepared[0], t_end, snap_every, max_steps)
     check_neighbour_number(prepared[0].particles.mass, prepared[0].parameters, prepared[1])
     arguments = dict(scene=scene, dim=dim, n=n, backend=backend, device=device, precision=precision, t_end=t_end,
                      snap_every=snap_every, settings=settings, progress=progress, max_steps=max_steps,
-                     prepared=prepared)
+                     prepared=prepared, resume=resume, checkpoint_every=checkpoint_every)
     if not out:  # every input checked before anything is written
         return _run_scene(**arguments, out=None, directory=None)
     with RunDirectory(out) as directory:
@@ -169,14 +220,17 @@ def run_times(setup, t_end: float | None, snap_every: float | None, max_steps: i
 
 
 def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every, settings, progress, max_steps,
-               prepared, directory: RunDirectory | None) -> RunResult:
+               prepared, resume, checkpoint_every, directory: RunDirectory | None) -> RunResult:
     setup, dim, n, scene_settings = prepared
     scene_settings = setup.settings or scene_settings
     started = wallclock.perf_counter()
     sim = Simulation(setup.particles, setup.domain, setup.parameters, backend=backend, device=device,
                      precision=precision)
     startup = wallclock.perf_counter() - started
-    if directory:  # started: the earlier run's snapshots give way to this run's
+    resumed = read_checkpoint(out) if resume else None
+    if resumed:
+        sim.restore(resumed[0], resumed[1])
+    elif directory:  # started: the earlier run's snapshots and checkpoint give way to this run's
         directory.clear_earlier()
     record = {"scene": scene, "dim": dim, "n": n, "backend": sim.backend.name, "device": sim.backend.device,
               "precision": sim.backend.precision, "n_particles": sim.n, "t_end": t_end,
@@ -188,8 +242,21 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
                            "Formulation": sim.scheme.DESCRIPTION}
     rows = [sim.initial.row()]
     snapshots = []
+    if resumed:  # the rows and snapshots up to the checkpoint
+        rows = [row for row in read_diagnostic_rows(os.path.join(out, "diagnostics.csv"))
+                if row["step"] <= sim.step_count]
+        snapshots = list(resumed[2]["snapshots"])
+    record.update(dim=dim, n=n, settings=list(settings), snap_every=snap_every)
     if out:
         write_json(os.path.join(out, MARKER), {**record, "status": "running"})
+    last_checkpoint = [wallclock.perf_counter()]
+
+    def checkpoint() -> None:
+        if out:
+            if sim.checkpointable:
+                write_checkpoint(out, *sim.state(), run={**record, "snapshots": snapshots})
+            write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
+            last_checkpoint[0] = wallclock.perf_counter()
 
     history = []
     comparing_s = 0.0  # time spent on the comparison with the reference: not part of the run's cost
@@ -206,7 +273,7 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
             path = os.path.join(out, snapshot_name(len(snapshots)))
             write_particles(path, s, data, snapshot_parameters)
             snapshots.append(os.path.basename(path))
-            write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
+            checkpoint()
             started = wallclock.perf_counter()  # the snapshot, and the fetch it needs, are part of the run
         if setup.compare is not None:
             history.append((s.time, setup.compare(data, s.time)))
@@ -214,15 +281,25 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
 
     bar = Progress(t_end, progress)  # its projection's warning also when quiet
 
+    stop = StopRequests(os.path.join(out, STOP_FILE) if out else None)
+
     def on_step(diag) -> None:
         rows.append(diag.row())
         bar.update(sim)
+        if checkpoint_every is not None and wallclock.perf_counter() - last_checkpoint[0] > checkpoint_every:
+            checkpoint()
+        cause = stop.requested()
+        if cause is not None:  # between two steps: the state is whole
+            checkpoint()
+            raise cause
 
-    on_output(sim)
+    if not resumed:
+        on_output(sim)
     output_times = np.arange(1, int(np.floor(t_end / snap_every + 1e-9)) + 1) * snap_every
     loop_start, compared_before = wallclock.perf_counter(), comparing_s
     try:
-        sim.run(t_end, output_times=output_times, on_output=on_output, on_step=on_step, max_steps=max_steps)
+        with stop:
+            sim.run(t_end, output_times=output_times, on_output=on_output, on_step=on_step, max_steps=max_steps)
     except BaseException as error:  # the record says so (and the last whole step's time), no row is lost
         if sim.last.step > rows[-1]["step"]:  # the step the blow-up guard stopped at
             rows.append(sim.last.row())
@@ -235,7 +312,7 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
     sim.backend.synchronize()
     loop_time = wallclock.perf_counter() - loop_start - (comparing_s - compared_before)
     bar.close()
-    if sim.time < t_end:  # stopped by max_steps: keep the last state too
+    if sim.time < t_end:  # stopped by max_steps: keep the last state too (and a checkpoint to resume from)
         on_output(sim)
     initial, final = sim.initial, sim.last
     scale = max(abs(initial.e_tot), 1e-300)

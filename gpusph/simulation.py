@@ -16,7 +16,7 @@ from __future__ import annotations
 import contextlib
 import math
 import time as wallclock
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Callable
 
 import numpy as np
@@ -26,7 +26,7 @@ from .backends.base import Backend
 from .configuration import FORMULATIONS, GRAVITY, KernelConfig, Launches, compile_launches, reorder_templates
 from .errors import SimulationError, UserError
 from .gravity import GravityTree
-from .grid import Domain, HashGrid, level_count
+from .grid import Domain, GridPlan, HashGrid, level_count
 from .host import host_binding
 from .physics import kernels
 from .physics.gravity import SOFTENING_SUPPORT
@@ -780,6 +780,56 @@ class Simulation:
         counted = be.to_numpy(counts)[: 3 * self.n].reshape(self.n, 3)
         rank = np.argsort(be.to_numpy(a["ids"]))
         return {"density": counted[rank, 0], "force": counted[rank, 1], "candidates": counted[rank, 2]}
+
+    # ------------------------------------------------------------------ checkpoints
+    # the host side of the state between two steps (with the device arrays, everything a step reads): a run
+    # restored from it continues to the bit as the uninterrupted one
+    HOST_STATE = ("time", "step_count", "h_max", "h_min", "bbox", "reduced", "thermal_limits_next", "skin",
+                  "grid_h", "grid_finest", "synchronised", "tick", "interval", "h_loops", "thermal_limited_steps",
+                  "floored_particle_steps", "updates", "woken", "grid_builds", "tree_builds")
+
+    @property
+    def checkpointable(self) -> bool:
+        """Whether ``state`` holds the whole run: not yet with tree gravity (the tree's host side is not saved)."""
+        return self.tree is None
+
+    def state(self) -> tuple[dict[str, np.ndarray], dict]:
+        """The run's state between two steps: every device array (host copies, in the run's precision) and
+        the host scalars (``HOST_STATE``, the last and first diagnostics, the parameter rows, the grid's plan)."""
+        if not self.checkpointable:
+            raise UserError("checkpoints of runs with tree gravity are not supported yet (the tree's host state "
+                            "is not saved); gravity=direct runs write them")
+        arrays = {name: self.backend.to_numpy(array) for name, array in self.arrays.items()}
+        host = {name: getattr(self, name) for name in self.HOST_STATE}
+        host.update(last=asdict(self.last), initial=asdict(self.initial), rows_real=self.rows.real,
+                    rows_int=self.rows.int, grid_plan=[(p.lower, p.inv_cell, p.ncell) for p in self.grid.plan or []],
+                    grid_ncells=self.grid.ncells, n=self.n, config=self.config.key())
+        return arrays, host
+
+    def restore(self, arrays: dict[str, np.ndarray], host: dict) -> None:
+        """Put back a ``state()`` of a run of the same setup, backend and precision."""
+        if host["n"] != self.n or host["config"] != self.config.key():
+            raise UserError("the checkpoint is of another run (its particles or configuration differ)")
+        be = self.backend
+        for name, values in arrays.items():
+            current = self.arrays.get(name)
+            if current is not None and be.to_numpy(current).shape == values.shape:
+                be.copy_into(current, values)
+            else:  # the grid's cells, allocated for another cell count
+                kind = table.INT if values.dtype.kind == "i" else (table.VEC if values.ndim == 2 else table.REAL)
+                self.arrays[name] = be.from_numpy(kind, values)
+        for name in self.HOST_STATE:
+            setattr(self, name, host[name])
+        self.bbox = tuple(np.asarray(x) for x in host["bbox"])
+        self.interval = tuple(host["interval"])
+        self.last, self.initial = (Diagnostics(**{**host[k], "momentum": tuple(host[k]["momentum"])})
+                                   for k in ("last", "initial"))
+        self.rows.real[:] = host["rows_real"]
+        self.rows.int[:] = host["rows_int"]
+        self.rows._uploaded_int = self.rows.int.copy()
+        self.grid.plan = [GridPlan(tuple(lo), tuple(inv), tuple(nc)) for lo, inv, nc in host["grid_plan"]] or None
+        self.grid.ncells = host["grid_ncells"]
+        self.grid.capacity = max(self.grid.capacity, self.grid.ncells)
 
     def device_bytes(self) -> int:
         """Bytes of device memory in the simulation's arrays (the fields, the grid's cells and spare copies,

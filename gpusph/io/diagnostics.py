@@ -58,5 +58,13 @@ def read_diagnostics(path: str) -> dict:
     return {key: [float(row[key]) for row in rows] for key in (rows[0].keys() if rows else COLUMNS)}
 
 
+def read_diagnostic_rows(path: str) -> list[dict]:
+    """The rows of a diagnostics file as ``write_diagnostics`` took them (floats to the bit: they are written
+    with repr; ``step`` and ``active`` as ints)."""
+    with open(path, newline="") as handle:
+        return [{key: (int(value) if key in ("step", "active") else float(value)) for key, value in row.items()}
+                for row in csv.DictReader(handle)]
+
+
 def write_json(path: str, data: dict) -> None:
     atomic_write_text(path, json.dumps(data, indent=2, sort_keys=True) + "\n")

@@ -13,10 +13,12 @@ from __future__ import annotations
 import os
 
 from ..errors import UserError
+from .checkpoint import CHECKPOINT_NAME
 from .diagnostics import TEMPORARY_NAME
 from .snapshot import SNAPSHOT_NAME
 
 MARKER = "gpusph_run.json"
+STOP_FILE = "STOP"  # a file of this name in the directory stops the run at the end of its step (resumable)
 LOCK = ".gpusph.lock"
 
 
@@ -54,7 +56,7 @@ class RunDirectory:
             os.makedirs(out, exist_ok=True)
         except OSError as error:
             raise UserError(f"--out {out}: cannot create it ({error.strerror})") from None
-        entries = [e for e in os.listdir(out) if not e.startswith(".")]
+        entries = [e for e in os.listdir(out) if not e.startswith(".") and e != STOP_FILE]
         if entries and MARKER not in entries:
             raise UserError(f"--out {out}: directory is not empty and holds no earlier gpusph run; "
                             "choose another --out")
@@ -90,9 +92,9 @@ class RunDirectory:
                 os.remove(os.path.join(self.path, name))
 
     def clear_earlier(self) -> None:
-        """Remove the earlier run's snapshots (this run writes its own), no other file."""
+        """Remove the earlier run's snapshots and checkpoint (this run writes its own), no other file."""
         for name in os.listdir(self.path):
-            if SNAPSHOT_NAME.fullmatch(name):
+            if SNAPSHOT_NAME.fullmatch(name) or name == CHECKPOINT_NAME:
                 os.remove(os.path.join(self.path, name))
 
     def release(self) -> None:

@@ -1,0 +1,92 @@
+"""Checkpoints and restarts: a run stopped (--max-steps, a STOP file, SIGTERM) and resumed with --resume ends in
+the same snapshot and diagnostics, to the bit, as the uninterrupted run; the global step and individual time
+steps (resumed in the middle of a synchronisation interval), Warp and Taichi."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+
+def gpusph(*args):
+    return subprocess.run([sys.executable, "-m", "gpusph", *args], capture_output=True, text=True)
+
+
+def final_state(out):
+    last = sorted(n for n in os.listdir(out) if n.startswith("snapshot_"))[-1]
+    with h5py.File(os.path.join(out, last)) as f:
+        data = {k: f["PartType0"][k][()] for k in f["PartType0"]}
+        data["Time"] = f["Header"].attrs["Time"]
+    with open(os.path.join(out, "diagnostics.csv")) as f:
+        rows = [r for r in csv.reader(f)]
+    return data, rows
+
+
+def assert_same_run(a, b):
+    (data_a, rows_a), (data_b, rows_b) = final_state(a), final_state(b)
+    assert data_a.keys() == data_b.keys()
+    for key in data_a:
+        np.testing.assert_array_equal(data_a[key], data_b[key], err_msg=key)
+    assert rows_a == rows_b
+
+
+@pytest.mark.parametrize("scene,backend", [(["sod", "--dim", "1", "--n", "160", "--precision", "f64"], "warp"),
+                                           (["sedov", "--dim", "2", "--n", "32", "--precision", "f32"], "taichi")])
+def test_a_resumed_run_equals_the_uninterrupted_one(tmp_path, scene, backend):
+    whole, parts = tmp_path / "whole", tmp_path / "parts"
+    assert gpusph("run", *scene, "--backend", backend, "--out", str(whole), "--quiet").returncode == 0
+    first = gpusph("run", *scene, "--backend", backend, "--out", str(parts), "--quiet", "--max-steps", "37")
+    assert first.returncode == 0 and (parts / "checkpoint.hdf5").exists()
+    record = json.loads((parts / "gpusph_run.json").read_text())
+    assert record["steps"] == 37 and record["time"] < record["t_end"]
+    resumed = gpusph("run", scene[0], "--resume", str(parts), "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
+    assert_same_run(whole, parts)
+
+
+def test_a_stop_file_or_sigterm_checkpoints_at_the_end_of_the_step(tmp_path):
+    scene = ["sod", "--dim", "1", "--n", "160", "--backend", "warp"]
+    whole, stopped = tmp_path / "whole", tmp_path / "stopped"
+    assert gpusph("run", *scene, "--out", str(whole), "--quiet").returncode == 0
+    stopped.mkdir()
+    (stopped / "STOP").write_text("")  # there before the run: it stops after its first step
+    result = gpusph("run", *scene, "--out", str(stopped), "--quiet")
+    assert result.returncode == 130 and "--resume" in result.stderr and "Traceback" not in result.stderr
+    record = json.loads((stopped / "gpusph_run.json").read_text())
+    assert record["status"] == "interrupted" and record["time"] > 0 and not (stopped / "STOP").exists()
+    resumed = gpusph("run", "sod", "--resume", str(stopped), "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
+    assert_same_run(whole, stopped)
+    # SIGTERM (a batch scheduler's stop) while the run steps: it too ends its step and leaves a checkpoint
+    longer = [*scene, "--t-end", "4", "--snap-every", "1", "--quiet"]
+    signalled, reference = tmp_path / "signalled", tmp_path / "reference"
+    process = subprocess.Popen([sys.executable, "-m", "gpusph", "run", *longer, "--out", str(signalled)],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=300)
+    assert process.returncode in (143, 0) and "Traceback" not in err, err  # 0: it ended before the signal
+    if process.returncode == 143:
+        assert json.loads((signalled / "gpusph_run.json").read_text())["status"] == "interrupted"
+        assert gpusph("run", "sod", "--resume", str(signalled), "--quiet").returncode == 0
+    assert gpusph("run", *longer, "--out", str(reference)).returncode == 0
+    assert_same_run(reference, signalled)
+
+
+def test_resume_refuses_what_it_cannot_continue(tmp_path):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    result = gpusph("run", "sod", "--resume", str(empty))
+    assert result.returncode == 2 and "no checkpoint.hdf5" in result.stderr
+    out = tmp_path / "sod"
+    assert gpusph("run", "sod", "--dim", "1", "--n", "160", "--backend", "warp", "--out", str(out), "--quiet",
+                  "--max-steps", "5").returncode == 0
+    result = gpusph("run", "noh", "--resume", str(out))
+    assert result.returncode == 2 and "of scene sod, not noh" in result.stderr
