@@ -253,8 +253,7 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
 
     def checkpoint() -> None:
         if out:
-            if sim.checkpointable:
-                write_checkpoint(out, *sim.state(), run={**record, "snapshots": snapshots})
+            write_checkpoint(out, *sim.state(), run={**record, "snapshots": snapshots})
             write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
             last_checkpoint[0] = wallclock.perf_counter()
 

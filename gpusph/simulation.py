@@ -788,22 +788,17 @@ class Simulation:
                   "grid_h", "grid_finest", "synchronised", "tick", "interval", "h_loops", "thermal_limited_steps",
                   "floored_particle_steps", "updates", "woken", "grid_builds", "tree_builds")
 
-    @property
-    def checkpointable(self) -> bool:
-        """Whether ``state`` holds the whole run: not yet with tree gravity (the tree's host side is not saved)."""
-        return self.tree is None
-
     def state(self) -> tuple[dict[str, np.ndarray], dict]:
         """The run's state between two steps: every device array (host copies, in the run's precision) and
-        the host scalars (``HOST_STATE``, the last and first diagnostics, the parameter rows, the grid's plan)."""
-        if not self.checkpointable:
-            raise UserError("checkpoints of runs with tree gravity are not supported yet (the tree's host state "
-                            "is not saved); gravity=direct runs write them")
+        the host scalars (``HOST_STATE``, the last and first diagnostics, the parameter rows, the grid's plan,
+        the gravity tree's levels)."""
         arrays = {name: self.backend.to_numpy(array) for name, array in self.arrays.items()}
         host = {name: getattr(self, name) for name in self.HOST_STATE}
         host.update(last=asdict(self.last), initial=asdict(self.initial), rows_real=self.rows.real,
                     rows_int=self.rows.int, grid_plan=[(p.lower, p.inv_cell, p.ncell) for p in self.grid.plan or []],
                     grid_ncells=self.grid.ncells, n=self.n, config=self.config.key())
+        if self.tree is not None:  # the last build's levels, for a refresh of its moments
+            host["tree"] = {"levels": self.tree.levels, "nodes": self.tree.nodes, "capacity": self.tree.capacity}
         return arrays, host
 
     def restore(self, arrays: dict[str, np.ndarray], host: dict) -> None:
@@ -830,6 +825,10 @@ class Simulation:
         self.grid.plan = [GridPlan(tuple(lo), tuple(inv), tuple(nc)) for lo, inv, nc in host["grid_plan"]] or None
         self.grid.ncells = host["grid_ncells"]
         self.grid.capacity = max(self.grid.capacity, self.grid.ncells)
+        if self.tree is not None:
+            tree = host["tree"]
+            self.tree.levels = [tuple(level) for level in tree["levels"]]
+            self.tree.nodes, self.tree.capacity = tree["nodes"], tree["capacity"]
 
     def device_bytes(self) -> int:
         """Bytes of device memory in the simulation's arrays (the fields, the grid's cells and spare copies,

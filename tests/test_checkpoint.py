@@ -1,6 +1,6 @@
 """Checkpoints and restarts: a run stopped (--max-steps, a STOP file, SIGTERM) and resumed with --resume ends in
 the same snapshot and diagnostics, to the bit, as the uninterrupted run; the global step and individual time
-steps (resumed in the middle of a synchronisation interval), Warp and Taichi."""
+steps (resumed in the middle of a synchronisation interval), self-gravity's tree, Warp and Taichi."""
 
 import csv
 import json
@@ -38,14 +38,15 @@ def assert_same_run(a, b):
 
 
 @pytest.mark.parametrize("scene,backend", [(["sod", "--dim", "1", "--n", "160", "--precision", "f64"], "warp"),
-                                           (["sedov", "--dim", "2", "--n", "32", "--precision", "f32"], "taichi")])
+                                           (["sedov", "--dim", "2", "--n", "32", "--precision", "f32"], "taichi"),
+                                           (["evrard", "--n", "16", "--t-end", "0.4", "--precision", "f64"], "warp")])
 def test_a_resumed_run_equals_the_uninterrupted_one(tmp_path, scene, backend):
     whole, parts = tmp_path / "whole", tmp_path / "parts"
     assert gpusph("run", *scene, "--backend", backend, "--out", str(whole), "--quiet").returncode == 0
-    first = gpusph("run", *scene, "--backend", backend, "--out", str(parts), "--quiet", "--max-steps", "37")
+    first = gpusph("run", *scene, "--backend", backend, "--out", str(parts), "--quiet", "--max-steps", "15")
     assert first.returncode == 0 and (parts / "checkpoint.hdf5").exists()
     record = json.loads((parts / "gpusph_run.json").read_text())
-    assert record["steps"] == 37 and record["time"] < record["t_end"]
+    assert record["steps"] == 15 and record["time"] < record["t_end"]
     resumed = gpusph("run", scene[0], "--resume", str(parts), "--quiet")
     assert resumed.returncode == 0, resumed.stderr
     assert_same_run(whole, parts)

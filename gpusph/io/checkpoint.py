@@ -66,7 +66,7 @@ def read_checkpoint(directory: str) -> tuple[dict, dict, dict]:
     path = os.path.join(directory, CHECKPOINT_NAME)
     if not os.path.exists(path):
         raise UserError(f"--resume {directory}: no {CHECKPOINT_NAME} there (a run writes one at every snapshot "
-                        "and when it is stopped; runs with tree gravity do not yet)")
+                        "and when it is stopped)")
     try:
         with h5py.File(path, "r") as f:
             arrays = {name: f["Arrays"][name][()] for name in f["Arrays"]}
