@@ -29,7 +29,7 @@ def _add_run_options(p: argparse.ArgumentParser, scene) -> None:
     p.add_argument("--backend", choices=BACKENDS, default=None,
                    help="compute framework (default: $GPUSPH_BACKEND, else taichi: the faster one on the CPU)")
     p.add_argument("--device", choices=DEVICES, default=None, help="cpu or cuda (default: $GPUSPH_DEVICE, else cpu)")
-    p.add_argument("--precision", choices=PRECISIONS, default="f64", help="floating-point precision (default f64)")
+    p.add_argument("--precision", choices=PRECISIONS, default=None, help="floating-point precision (default f64)")
     p.add_argument("--t-end", type=float, default=None, help="end time (default: the scene's)")
     p.add_argument("--out", default=None, help=f"output directory (default: runs/{scene.NAME}_<dim>d)")
     p.add_argument("--snap-every", type=float, default=None, help="time between snapshots (default: the scene's)")
@@ -39,6 +39,10 @@ def _add_run_options(p: argparse.ArgumentParser, scene) -> None:
                         "stopped: Ctrl-C, SIGTERM, a file DIR/STOP); the result equals the uninterrupted run's")
     p.add_argument("--checkpoint-every", type=float, default=None, metavar="MINUTES",
                    help="also write a checkpoint every this many minutes of wall time")
+    p.add_argument("--config", default=None, metavar="FILE.toml",
+                   help="the run's options (dim, n, backend, device, precision, t_end, snap_every, max_steps, out, "
+                        "threads) and a [set] table of parameters and scene settings; the command line wins. A run "
+                        "writes its resolved config.toml into its directory")
     p.add_argument("--set", dest="settings", action="append", default=[], metavar="KEY=VALUE",
                    help="a physics parameter (gamma, alpha, kernel, n_neighbours, courant, balsara, viscosity, "
                         f"h_tolerance, ...) or a scene setting ({', '.join(scene.SETTINGS)})")
@@ -310,6 +314,56 @@ def _print_summary(summary: dict) -> None:
         sys.stderr.write(f"gpusph: warning: {warning}\n")
 
 
+CONFIG_KEYS = {"dim": int, "n": int, "backend": str, "device": str, "precision": str, "t_end": float,
+               "snap_every": float, "max_steps": int, "out": str, "threads": int}
+
+
+def _apply_config(args) -> None:
+    """--config FILE (TOML, read with the standard library): options the command line left unset, and a [set]
+    table whose keys a --set of the same key overrides."""
+    import tomllib
+
+    try:
+        with open(args.config, "rb") as handle:
+            data = tomllib.load(handle)
+    except OSError as error:
+        raise UserError(f"--config {args.config}: cannot read it ({error.strerror})") from None
+    except tomllib.TOMLDecodeError as error:
+        raise UserError(f"--config {args.config}: not valid TOML ({error})") from None
+    scene = data.pop("scene", args.scene)
+    if scene != args.scene:
+        raise UserError(f"--config {args.config} is for scene '{scene}', not '{args.scene}'")
+    table = data.pop("set", {})
+    if not isinstance(table, dict) or any(isinstance(v, (dict, list)) for v in table.values()):
+        raise UserError(f"--config {args.config}: [set] must be a table of single values")
+    for key, value in data.items():
+        if key not in CONFIG_KEYS:
+            raise UserError(f"--config {args.config}: unknown key '{key}' (known: scene, {', '.join(CONFIG_KEYS)}, "
+                            "and the [set] table)")
+        expected = CONFIG_KEYS[key]
+        if expected is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if type(value) is not expected:
+            kind = {int: "an integer", float: "a number", str: "a string"}[expected]
+            raise UserError(f"--config {args.config}: {key} must be {kind} (got {value!r})")
+        if getattr(args, key) is None:
+            setattr(args, key, value)
+    given = {pair.partition("=")[0].strip().replace("-", "_") for pair in args.settings}
+    args.settings = [f"{key}={toml_value(value)}" for key, value in table.items()
+                     if key.replace("-", "_") not in given] + list(args.settings)
+
+
+def toml_value(value) -> str:
+    """A value as TOML (and --set) write it."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, str):
+        return value
+    return str(value)
+
+
 def _resume_hint(args) -> str:
     """Where a stopped run left a checkpoint: how to go on."""
     from .io.checkpoint import CHECKPOINT_NAME
@@ -343,6 +397,8 @@ def main(argv=None) -> int:
             if args.threads < 1:
                 raise UserError(f"--threads must be at least 1 (got {args.threads})")
             os.environ["GPUSPH_THREADS"] = str(args.threads)
+        if args.config:
+            _apply_config(args)
         dim = args.dim or SCENES[args.scene].DIMS[0]
         if args.out is not None and not args.out.strip():
             raise UserError("--out: an empty path (leave the option out for runs/<scene>_<dim>d)")
@@ -352,7 +408,7 @@ def main(argv=None) -> int:
         if args.checkpoint_every is not None and not args.checkpoint_every > 0:
             raise UserError(f"--checkpoint-every must be > 0 minutes (got {args.checkpoint_every})")
         summary = run_scene(args.scene, dim=dim, n=args.n, backend=args.backend, device=args.device,
-                            precision=args.precision, t_end=args.t_end, out=out, snap_every=args.snap_every,
+                            precision=args.precision or "f64", t_end=args.t_end, out=out, snap_every=args.snap_every,
                             settings=args.settings, progress=not args.quiet, max_steps=args.max_steps,
                             resume=bool(args.resume),
                             checkpoint_every=None if args.checkpoint_every is None else 60 * args.checkpoint_every

@@ -14,7 +14,7 @@ from . import __version__
 from .errors import UserError
 from .errors import Terminated
 from .io.checkpoint import read_checkpoint, write_checkpoint
-from .io.diagnostics import read_diagnostic_rows, write_diagnostics, write_json
+from .io.diagnostics import atomic_write_text, read_diagnostic_rows, write_diagnostics, write_json
 from .io.rundir import MARKER, STOP_FILE, RunDirectory
 from .io.snapshot import STANDARD_DATASETS, snapshot_name, write_snapshot
 from .scenes import SCENES
@@ -115,6 +115,30 @@ class Progress:
     def close(self) -> None:
         if self.enabled and self.tty:
             sys.stderr.write("\n")
+
+
+CONFIG_NAME = "config.toml"  # the run's resolved options, beside its snapshots: --config reruns it
+
+
+def resolved_config(record: dict, scene_settings: dict) -> str:
+    """TOML of a run's resolved options, every parameter it ran with and its scene settings as given (before a
+    scene fills in what they imply, such as a Sod variant's states): ``--config`` reruns it."""
+    def text(value):
+        if isinstance(value, bool):
+            return "true" if value else "false"
+        if isinstance(value, str):
+            return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        return repr(value) if isinstance(value, float) else str(value)
+
+    lines = [f"# gpusph {__version__}: the options of this run; gpusph run {record['scene']} --config FILE reruns it",
+             f'scene = "{record["scene"]}"']
+    for key in ("dim", "n", "backend", "device", "precision", "t_end", "snap_every"):
+        lines.append(f"{key} = {text(record[key])}")
+    lines.append("")
+    lines.append("[set]")
+    values = {**{k: v for k, v in record["parameters"].items() if v is not None}, **scene_settings}
+    lines += [f"{key} = {text(value)}" for key, value in values.items()]
+    return "\n".join(lines) + "\n"
 
 
 class StopRequests:
@@ -249,6 +273,7 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
     record.update(dim=dim, n=n, settings=list(settings), snap_every=snap_every)
     if out:
         write_json(os.path.join(out, MARKER), {**record, "status": "running"})
+        atomic_write_text(os.path.join(out, CONFIG_NAME), resolved_config(record, prepared[3]))
     last_checkpoint = [wallclock.perf_counter()]
 
     def checkpoint() -> None:

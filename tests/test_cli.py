@@ -402,3 +402,36 @@ def test_a_broken_or_unwritable_glass_cache_does_not_stop_a_run(tmp_path, monkey
     monkeypatch.setenv("GPUSPH_CACHE", str(blocked / "sub"))
     np.testing.assert_array_equal(glass.glass(2, 6), first)
     assert "cannot cache the glass tile" in capsys.readouterr().err
+
+
+def test_a_config_file_sets_a_run_the_command_line_overrides_and_the_run_writes_it_back(tmp_path):
+    """--config FILE.toml: options and a [set] table; the command line wins; the run directory's resolved
+    config.toml reruns the same run to the bit (a Sod variant too, whose states the scene fills in)."""
+    config = tmp_path / "run.toml"
+    config.write_text('scene = "sod"\ndim = 1\nn = 160\nbackend = "warp"\nt_end = 0.1\n[set]\ngamma = 1.4\nalpha = 0.8\n')
+    first, again = tmp_path / "first", tmp_path / "again"
+    assert gpusph("run", "sod", "--config", str(config), "--set", "alpha=0.5", "--out", str(first),
+                  "--quiet").returncode == 0
+    record = json.loads((first / "gpusph_run.json").read_text())
+    assert record["parameters"]["alpha"] == 0.5 and record["parameters"]["gamma"] == 1.4
+    assert record["n"] == 160 and record["backend"] == "warp" and record["t_end"] == 0.1
+    assert gpusph("run", "sod", "--config", str(first / "config.toml"), "--out", str(again), "--quiet").returncode == 0
+    for name in ("snapshot_0002.hdf5",):
+        a, b = read_snapshot(first / name), read_snapshot(again / name)
+        for key in ("Coordinates", "Velocities", "Density", "InternalEnergy"):
+            np.testing.assert_array_equal(a[key], b[key])
+    toro, toro_again = tmp_path / "toro", tmp_path / "toro_again"
+    assert gpusph("run", "sod", "--n", "160", "--set", "variant=toro3", "--backend", "warp", "--out", str(toro),
+                  "--quiet", "--max-steps", "5").returncode == 0
+    assert gpusph("run", "sod", "--config", str(toro / "config.toml"), "--out", str(toro_again), "--quiet",
+                  "--max-steps", "5").returncode == 0
+
+
+@pytest.mark.parametrize("text,message", [("colour = 3\n", "unknown key 'colour'"), ('n = "x"\n', "n must be an integer"),
+                                          ("[[[\n", "not valid TOML"), ('scene = "noh"\n', "is for scene 'noh'"),
+                                          ("set = 3\n", "[set] must be a table")])
+def test_a_bad_config_file_is_one_line_and_exit_2(tmp_path, text, message):
+    config = tmp_path / "bad.toml"
+    config.write_text(text)
+    result = gpusph("run", "sod", "--config", str(config), "--out", str(tmp_path / "x"))
+    assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
