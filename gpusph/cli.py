@@ -63,6 +63,11 @@ def build_parser() -> argparse.ArgumentParser:
     for name, module in SCENES.items():
         _add_run_options(scenes.add_parser(name, help=module.DESCRIPTION, description=module.DESCRIPTION), module)
     commands.add_parser("info", help="versions, backends and devices available here")
+    plot = commands.add_parser("plot", help="a run's conservation history (energies, energy error, momentum drift)",
+                               description="draw DIR/diagnostics.csv: the energies, the total energy's relative "
+                                           "change and the momentum's drift against time, into DIR/conservation.png")
+    plot.add_argument("dir", metavar="DIR", help="a run's output directory")
+    plot.add_argument("--out", default=None, help="the PNG to write (default DIR/conservation.png)")
     stress = commands.add_parser("stress", help="a battery of hard regimes with pass/fail criteria",
                                  description="a battery of hard regimes (blasts, implosions, contrasts, unit "
                                              "scalings, random and clumpy positions, vacuum, kernels at many "
@@ -388,6 +393,11 @@ def main(argv=None) -> int:
             return _bench(args)
         if args.command == "stress":
             return _stress(args)
+        if args.command == "plot":
+            from .render.history import plot_history
+
+            print(f"wrote {plot_history(args.dir, args.out)}")
+            return 0
         from .run import run_scene
 
         from .scenes import SCENES

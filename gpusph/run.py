@@ -78,6 +78,7 @@ class Progress:
         self.last_decile = -1
         self.start = wallclock.perf_counter()
         self.t_start = None
+        self.first_step = None
         self.warned = False
 
     def remaining(self, sim: Simulation, elapsed: float) -> float | None:
@@ -91,6 +92,9 @@ class Progress:
             self.t_start = sim.time - sim.last.dt  # the first step's start
         elapsed = now - self.start
         left = self.remaining(sim, elapsed)
+        if self.first_step is None:
+            self.first_step = sim.step_count - 1
+        rate = f"  {(sim.step_count - self.first_step) / elapsed:.3g} steps/s" if elapsed > 0 else ""
         if not self.warned and elapsed > PROJECTION_AFTER and left is not None and left > PROJECTION_WARNING:
             self.warned = True
             sys.stderr.write(f"{'' if not self.tty or not self.enabled else chr(10)}gpusph: warning: at this pace "
@@ -105,11 +109,12 @@ class Progress:
         if self.tty and (now - self.last_print > 0.2 or fraction >= 1):
             bar = "#" * int(30 * fraction)
             sys.stderr.write(f"\r[{bar:<30}] t = {sim.time:.4g} / {self.t_end:.4g}  step {sim.step_count}  "
-                             f"{elapsed:.1f} s{eta}   ")
+                             f"{elapsed:.1f} s{rate}{eta}   ")
             sys.stderr.flush()
             self.last_print = now
         elif not self.tty and decile > self.last_decile:
-            sys.stderr.write(f"t = {sim.time:.4g} / {self.t_end:.4g}  step {sim.step_count}  {elapsed:.1f} s{eta}\n")
+            sys.stderr.write(f"t = {sim.time:.4g} / {self.t_end:.4g}  step {sim.step_count}  {elapsed:.1f} s{rate}"
+                             f"{eta}\n")
             self.last_decile = decile
 
     def close(self) -> None:

@@ -435,3 +435,13 @@ def test_a_bad_config_file_is_one_line_and_exit_2(tmp_path, text, message):
     config.write_text(text)
     result = gpusph("run", "sod", "--config", str(config), "--out", str(tmp_path / "x"))
     assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
+
+
+def test_plot_draws_a_runs_conservation_history(tmp_path):
+    out = tmp_path / "sod"
+    assert gpusph("run", "sod", "--dim", "1", "--n", "160", "--backend", "warp", "--out", str(out), "--quiet",
+                  "--t-end", "0.05").returncode == 0
+    result = gpusph("plot", str(out))
+    assert result.returncode == 0 and (out / "conservation.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    missing = gpusph("plot", str(tmp_path / "nothing"))
+    assert missing.returncode == 2 and "no diagnostics.csv" in missing.stderr and "Traceback" not in missing.stderr
