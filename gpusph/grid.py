@@ -21,7 +21,9 @@ UNBOUNDED_REACH = 1e30
 
 @dataclass(frozen=True)
 class Domain:
-    """The simulation box: lower corner, edge lengths and periodicity of each of the 3 axes."""
+    """The simulation box: lower corner, edge lengths and periodicity of each of the 3 axes. A 1D or 2D box may
+    give only its ``dim`` axes (``Domain(1, (-1.0,), (2.0,), (True,))``); the others are padded with 0, 0, open.
+    ``size`` 0 on an open axis: the particles' extent (the grid spans their bounding box)."""
 
     dim: int
     lower: tuple[float, float, float]
@@ -31,6 +33,11 @@ class Domain:
     def __post_init__(self):
         if self.dim not in (1, 2, 3):
             raise ValueError(f"dimension must be 1, 2 or 3, not {self.dim}")
+        for name, pad, kind in (("lower", 0.0, float), ("size", 0.0, float), ("periodic", False, bool)):
+            values = tuple(kind(v) for v in getattr(self, name))
+            if not self.dim <= len(values) <= 3:
+                raise ValueError(f"{name} needs {self.dim} to 3 entries for a {self.dim}D box (got {len(values)})")
+            object.__setattr__(self, name, values + (pad,) * (3 - len(values)))
         for axis in range(self.dim):
             if self.periodic[axis] and not self.size[axis] > 0:
                 raise ValueError(f"periodic axis {axis} needs a positive box size")

@@ -838,6 +838,14 @@ class Simulation:
         return sum(self.backend.nbytes(a) for a in arrays.values())
 
     # ------------------------------------------------------------------ output
+    def write_snapshot(self, path: str, parameters: dict | None = None) -> str:
+        """The current state as a GADGET-layout HDF5 snapshot (``io.snapshot``), as ``gpusph run`` writes
+        them, written atomically; ``parameters`` go to its ``/Parameters`` group."""
+        from .run import write_particles
+
+        write_particles(path, self, self.particles(), {"Formulation": self.scheme.DESCRIPTION, **(parameters or {})})
+        return path
+
     def particles(self) -> dict[str, np.ndarray]:
         """Host copies of the particle data (in the current, cell-sorted order): the output fields of
         ``fields.FIELDS`` by name, and both forms of the thermal variable, ``entropy`` A and

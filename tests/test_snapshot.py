@@ -209,3 +209,25 @@ def test_interrupt_cleans_up(tmp_path, monkeypatch):
         write(tmp_path / "s.hdf5", make_data())
     monkeypatch.setattr(h5py.Group, "create_dataset", original)
     assert os.listdir(tmp_path) == []
+
+
+def test_the_python_api_takes_short_boxes_and_writes_snapshots(tmp_path):
+    """A 1D box given by its one axis; ``Simulation.write_snapshot`` writes what ``gpusph run`` would."""
+    from gpusph.grid import Domain
+    from gpusph.io.snapshot import read_snapshot
+    from gpusph.simulation import Particles, Simulation
+
+    domain = Domain(1, (0.0,), (1.0,), (True,))
+    assert domain.lower == (0.0, 0.0, 0.0) and domain.size == (1.0, 0.0, 0.0)
+    assert domain.periodic == (True, False, False)
+    with pytest.raises(ValueError, match="lower needs 2 to 3 entries"):
+        Domain(2, (0.0,), (1.0, 1.0), (True, True))
+    n = 64
+    pos = np.zeros((n, 3))
+    pos[:, 0] = (np.arange(n) + 0.5) / n
+    particles = Particles(pos=pos, vel=np.zeros((n, 3)), mass=np.full(n, 1.0 / n), entropy=np.ones(n),
+                          h=np.full(n, 2.0 / n))
+    sim = Simulation(particles, domain, backend="warp", precision="f64")
+    path = sim.write_snapshot(str(tmp_path / "state.hdf5"), {"Note": "api"})
+    snap = read_snapshot(path)
+    assert len(snap["Coordinates"]) == n and np.allclose(snap["Density"], 1.0, rtol=1e-6)
