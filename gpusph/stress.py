@@ -158,6 +158,7 @@ def _cases() -> list[Case]:
         Case("sedov E=1e10", ("sedov", 3, 16, ("energy=1e10",)), t_end=0.05 / 1e5, momentum=1e-4, quick=True),
         Case("sedov p_background=1e-10", ("sedov", 3, 16, ("p_background=1e-10",)), t_end=0.05, momentum=1e-4),
         Case("noh 1D", ("noh", 1, 200, ()), energy=2e-2, quick=True),
+        Case("noh 1D at Mach 1e8", ("noh", 1, 200, ("p_background=1e-16",)), energy=2e-2, quick=True),
         Case("noh 2D", ("noh", 2, 40, ()), energy=2e-2),
         Case("noh 3D", ("noh", 3, 16, ()), energy=2e-2, max_steps=2000),
         Case("toro 3", ("sod", 1, 320, ("variant=toro3",)), quick=True, check=l1_density_within(0.1)),
