@@ -328,6 +328,8 @@ def _apply_config(args) -> None:
     table whose keys a --set of the same key overrides."""
     import tomllib
 
+    from .run import toml_literal
+
     try:
         with open(args.config, "rb") as handle:
             data = tomllib.load(handle)
@@ -354,19 +356,8 @@ def _apply_config(args) -> None:
         if getattr(args, key) is None:
             setattr(args, key, value)
     given = {pair.partition("=")[0].strip().replace("-", "_") for pair in args.settings}
-    args.settings = [f"{key}={toml_value(value)}" for key, value in table.items()
-                     if key.replace("-", "_") not in given] + list(args.settings)
-
-
-def toml_value(value) -> str:
-    """A value as TOML (and --set) write it."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return repr(value)
-    if isinstance(value, str):
-        return value
-    return str(value)
+    args.settings = [f"{key}={value if isinstance(value, str) else toml_literal(value)}"
+                     for key, value in table.items() if key.replace("-", "_") not in given] + list(args.settings)
 
 
 def _resume_hint(args) -> str:

@@ -4,15 +4,16 @@ from __future__ import annotations
 
 import math
 import os
+import signal
 import sys
+import threading
 import time as wallclock
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
 from . import __version__
-from .errors import UserError
-from .errors import Terminated
+from .errors import Terminated, UserError
 from .io.checkpoint import read_checkpoint, write_checkpoint
 from .io.diagnostics import atomic_write_text, read_diagnostic_rows, write_diagnostics, write_json
 from .io.rundir import MARKER, STOP_FILE, RunDirectory
@@ -77,8 +78,7 @@ class Progress:
         self.last_print = 0.0
         self.last_decile = -1
         self.start = wallclock.perf_counter()
-        self.t_start = None
-        self.first_step = None
+        self.t_start = self.first_step = None  # the time and step count before the first step, at its end
         self.warned = False
 
     def remaining(self, sim: Simulation, elapsed: float) -> float | None:
@@ -89,16 +89,15 @@ class Progress:
     def update(self, sim: Simulation) -> None:
         now = wallclock.perf_counter()
         if self.t_start is None:
-            self.t_start = sim.time - sim.last.dt  # the first step's start
+            self.t_start, self.first_step = sim.time - sim.last.dt, sim.step_count - 1
         elapsed = now - self.start
         left = self.remaining(sim, elapsed)
-        if self.first_step is None:
-            self.first_step = sim.step_count - 1
-        rate = f"  {(sim.step_count - self.first_step) / elapsed:.3g} steps/s" if elapsed > 0 else ""
+        steps = sim.step_count - self.first_step
+        rate = f"  {steps / elapsed:.3g} steps/s" if elapsed > 0 else ""
         if not self.warned and elapsed > PROJECTION_AFTER and left is not None and left > PROJECTION_WARNING:
             self.warned = True
             sys.stderr.write(f"{'' if not self.tty or not self.enabled else chr(10)}gpusph: warning: at this pace "
-                             f"(step {sim.step_count}, dt {sim.last.dt:.3g}, {elapsed / max(sim.step_count, 1):.3g} s "
+                             f"(step {sim.step_count}, dt {sim.last.dt:.3g}, {elapsed / steps:.3g} s "
                              f"a step) the run needs about {duration(left)} more to t = {self.t_end:.4g}; h spans "
                              f"{sim.h_min:.3g} to {sim.h_max:.3g}\n")
         if not self.enabled:
@@ -125,24 +124,27 @@ class Progress:
 CONFIG_NAME = "config.toml"  # the run's resolved options, beside its snapshots: --config reruns it
 
 
+def toml_literal(value) -> str:
+    """A single value as TOML writes it (a float to the bit: repr)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    return repr(value) if isinstance(value, float) else str(value)
+
+
 def resolved_config(record: dict, scene_settings: dict) -> str:
     """TOML of a run's resolved options, every parameter it ran with and its scene settings as given (before a
     scene fills in what they imply, such as a Sod variant's states): ``--config`` reruns it."""
-    def text(value):
-        if isinstance(value, bool):
-            return "true" if value else "false"
-        if isinstance(value, str):
-            return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-        return repr(value) if isinstance(value, float) else str(value)
 
     lines = [f"# gpusph {__version__}: the options of this run; gpusph run {record['scene']} --config FILE reruns it",
              f'scene = "{record["scene"]}"']
     for key in ("dim", "n", "backend", "device", "precision", "t_end", "snap_every"):
-        lines.append(f"{key} = {text(record[key])}")
+        lines.append(f"{key} = {toml_literal(record[key])}")
     lines.append("")
     lines.append("[set]")
     values = {**{k: v for k, v in record["parameters"].items() if v is not None}, **scene_settings}
-    lines += [f"{key} = {text(value)}" for key, value in values.items()]
+    lines += [f"{key} = {toml_literal(value)}" for key, value in values.items()]
     return "\n".join(lines) + "\n"
 
 
@@ -155,9 +157,6 @@ class StopRequests:
         self.stop_file, self.pending, self.saved = stop_file, None, {}
 
     def __enter__(self):
-        import signal
-        import threading
-
         if threading.current_thread() is threading.main_thread():
             for signum, cause in ((signal.SIGINT, KeyboardInterrupt), (signal.SIGTERM, Terminated)):
                 self.saved[signum] = signal.signal(signum, lambda *_, c=cause: self._request(c))
@@ -175,8 +174,6 @@ class StopRequests:
         return None if self.pending is None else self.pending()
 
     def __exit__(self, *exc) -> None:
-        import signal
-
         for signum, handler in self.saved.items():
             signal.signal(signum, handler)
 
@@ -210,10 +207,12 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
     ``checkpoint_every`` seconds of wall time and where it is stopped (Ctrl-C, SIGTERM, a file ``out/STOP``: at the
     end of the step under way), and ``resume`` continues the run in ``out`` from it (the scene, its settings,
     backend, device and precision are the checkpoint's), to the bit as the uninterrupted run."""
+    resumed = None  # (arrays, host state, run record) of the checkpoint resumed from
     if resume:
         if not out:
             raise UserError("--resume needs the run's directory")
-        _, _, record = read_checkpoint(out)
+        resumed = read_checkpoint(out)
+        record = resumed[2]
         if record["scene"] != scene:
             raise UserError(f"--resume {out}: the checkpoint is of scene {record['scene']}, not {scene}")
         scene, dim, n, settings = record["scene"], record["dim"], record["n"], record["settings"]
@@ -225,7 +224,7 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
     check_neighbour_number(prepared[0].particles.mass, prepared[0].parameters, prepared[1])
     arguments = dict(scene=scene, dim=dim, n=n, backend=backend, device=device, precision=precision, t_end=t_end,
                      snap_every=snap_every, settings=settings, progress=progress, max_steps=max_steps,
-                     prepared=prepared, resume=resume, checkpoint_every=checkpoint_every)
+                     prepared=prepared, resumed=resumed, checkpoint_every=checkpoint_every)
     if not out:  # every input checked before anything is written
         return _run_scene(**arguments, out=None, directory=None)
     with RunDirectory(out) as directory:
@@ -249,14 +248,13 @@ def run_times(setup, t_end: float | None, snap_every: float | None, max_steps: i
 
 
 def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every, settings, progress, max_steps,
-               prepared, resume, checkpoint_every, directory: RunDirectory | None) -> RunResult:
+               prepared, resumed, checkpoint_every, directory: RunDirectory | None) -> RunResult:
     setup, dim, n, scene_settings = prepared
     scene_settings = setup.settings or scene_settings
     started = wallclock.perf_counter()
     sim = Simulation(setup.particles, setup.domain, setup.parameters, backend=backend, device=device,
                      precision=precision)
     startup = wallclock.perf_counter() - started
-    resumed = read_checkpoint(out) if resume else None
     if resumed:
         sim.restore(resumed[0], resumed[1])
     elif directory:  # started: the earlier run's snapshots and checkpoint give way to this run's

@@ -430,8 +430,7 @@ class Simulation:
             self.compute_forces()
         if self.config.uses_cullen_dehnen:
             self.launches("alpha_switch_start", n)
-        self.last = self._reduce(step=0, dt=0.0)
-        self.initial = self.last
+        self.initial = self._reduce(step=0, dt=0.0)
 
     # ------------------------------------------------------------------ helpers
     @contextlib.contextmanager
@@ -457,8 +456,9 @@ class Simulation:
         if np.any(shared > 1):
             return (f"h iteration did not converge for {count} particles: {int(np.sum(shared > 1))} of them share "
                     f"their position with up to {int(shared.max()) - 1} others (k coincident particles weigh k times "
-                    f"{kernels.own_weight(self.parameters.kernel, self.domain.dim):.4g} of the {self.parameters.neighbour_number(self.domain.dim):g} "
-                    "neighbours the constraint asks for); remove the duplicate particles")
+                    f"{kernels.own_weight(self.parameters.kernel, self.domain.dim):.4g} of the "
+                    f"{self.parameters.neighbour_number(self.domain.dim):g} neighbours the constraint asks for); "
+                    "remove the duplicate particles")
         return (f"h iteration did not converge for {count} particles (raise max_h_iterations or loosen "
                 "h_tolerance)")
 
@@ -582,6 +582,7 @@ class Simulation:
         diag = Diagnostics(step=step, time=self.time, dt=dt, e_kin=red["e_kin"], e_int=red["e_int"],
                            momentum=tuple(float(x) for x in red["p"]), mass=red["mass"], h_max=self.h_max,
                            dt_next=dt_next, active=self.n if active is None else active, e_pot=red["e_pot"])
+        self.last = diag  # before the guard: the step that stopped a run is the run record's last row
         if step > 0:
             self._guard(diag)
         return diag
@@ -591,7 +592,6 @@ class Simulation:
         collapsed time step. With self-gravity and individual steps the energy is current only where every
         particle is active (an inactive one's potential is that of its last step)."""
         first = self.initial
-        self.last = diag  # the step that stopped the run is the run record's last row
         if math.isfinite(first.dt_next) and not diag.dt_next >= DT_COLLAPSE * first.dt_next:
             raise SimulationError(f"at t = {self.time:.6g} the time step collapsed to {diag.dt_next:.3g} "
                                   f"({diag.dt_next / first.dt_next:.3g} of the first step's): the run is blowing up")
@@ -629,8 +629,7 @@ class Simulation:
         self.step_count += 1
         self.updates += self.n
         with self._phase("host sync"):
-            self.last = self._reduce(self.step_count, dt)
-        return self.last
+            return self._reduce(self.step_count, dt)
 
     # ------------------------------------------------------------------ individual time steps
     def _limit(self, n_active: int) -> None:
@@ -716,7 +715,7 @@ class Simulation:
         self.step_count += 1
         self.updates += n_active
         with self._phase("host sync"):
-            self.last = self._reduce(self.step_count, dt, active=n_active)
+            self._reduce(self.step_count, dt, active=n_active)
             self._check_bins()
         return self.last
 
@@ -808,7 +807,7 @@ class Simulation:
         be = self.backend
         for name, values in arrays.items():
             current = self.arrays.get(name)
-            if current is not None and be.to_numpy(current).shape == values.shape:
+            if current is not None and be.nbytes(current) == values.nbytes:  # the same kind and length
                 be.copy_into(current, values)
             else:  # the grid's cells, allocated for another cell count
                 kind = table.INT if values.dtype.kind == "i" else (table.VEC if values.ndim == 2 else table.REAL)
@@ -843,7 +842,8 @@ class Simulation:
         them, written atomically; ``parameters`` go to its ``/Parameters`` group."""
         from .run import write_particles
 
-        write_particles(path, self, self.particles(), {"Formulation": self.scheme.DESCRIPTION, **(parameters or {})})
+        write_particles(path, self, self.particles(),
+                        {"Formulation": self.scheme.DESCRIPTION, **(parameters or {})})
         return path
 
     def particles(self) -> dict[str, np.ndarray]:

@@ -47,7 +47,9 @@ class Case:
     energy: float = 1e-2
     momentum: float = 1e-6
     expect: str | None = None  # the cause a stop must name; None: the run must finish
-    check: Callable | None = None  # (particles, simulation) -> (passed, value) of the case's own physics
+    # (particles, simulation, the scene's comparison with density_scale added) -> (passed, value) of the case's
+    # own physics
+    check: Callable | None = None
     quick: bool = False
     # why the case fails, where it is known to (a regime outside the defaults): its failure is reported as known
     # and does not fail the battery
@@ -114,7 +116,7 @@ def vacuum_ball(n_side: int = 16):
 
 
 # ------------------------------------------------------------------------------------------------ case checks
-def pairing(data: dict, sim: Simulation) -> float:
+def pairing(data: dict) -> float:
     """The fraction of particles whose nearest neighbour is closer than a third of the mean spacing."""
     pos = data["pos"]
     n = len(pos)
@@ -129,14 +131,14 @@ def pairing(data: dict, sim: Simulation) -> float:
 def pairs(expected: bool | None):
     """Pairing (more than a tenth of the particles paired) must show (True), must not (False), or is only
     reported (None)."""
-    def check(data, sim):
-        fraction = pairing(data, sim)
+    def check(data, sim, metrics):
+        fraction = pairing(data)
         return expected is None or (fraction > 0.1) == expected, fraction
     return check
 
 
 def at_rest(bound: float):
-    def check(data, sim):
+    def check(data, sim, metrics):
         c = math.sqrt(sim.parameters.gamma * float(np.mean(data["pressure"] / data["rho"])))
         v_rms = float(np.sqrt(np.mean(np.sum(data["vel"] ** 2, axis=1))))
         return v_rms <= bound * c, v_rms / c
@@ -144,8 +146,8 @@ def at_rest(bound: float):
 
 
 def l1_density_within(bound: float):
-    def check(data, sim):
-        value = sim.stress_metrics.get("L1_density", math.nan) / sim.stress_density_scale
+    def check(data, sim, metrics):
+        value = metrics.get("L1_density", math.nan) / metrics["density_scale"]
         return value <= bound, value
     return check
 
@@ -241,8 +243,8 @@ def run_case(case: Case, backend: str, device: str = "cpu", precision: str = "f6
         data = sim.particles()
         finite = all(np.all(np.isfinite(data[k])) for k in ("pos", "vel", "rho", "h", "internal_energy"))
         checks["finite"] = (finite, finite)
-        ids = data["ids"]
-        checks["kept"] = (len(ids) == n and len(np.unique(ids)) == n, int(len(np.unique(ids))))
+        kept = len(np.unique(data["ids"]))
+        checks["kept"] = (len(data["ids"]) == n and kept == n, kept)
         first, last = sim.initial, sim.last
         scale = max(abs(first.e_tot), 1e-300)
         energy = abs(last.e_tot - first.e_tot) / scale
@@ -254,9 +256,8 @@ def run_case(case: Case, backend: str, device: str = "cpu", precision: str = "f6
         h_ok = bool(np.all(data["h"] > 0) and np.all(data["h"] <= reach))
         checks["h"] = (h_ok, [float(np.min(data["h"])), float(np.max(data["h"]))])
         if case.check is not None:
-            sim.stress_metrics = compare(data, sim.time) if compare is not None else {}
-            sim.stress_density_scale = density_scale
-            passed, value = case.check(data, sim)
+            metrics = {**(compare(data, sim.time) if compare is not None else {}), "density_scale": density_scale}
+            passed, value = case.check(data, sim, metrics)
             checks["physics"] = (bool(passed), value)
         record["steps"], record["time"] = sim.step_count, sim.time
     record["checks"] = {k: {"passed": bool(p), "value": v} for k, (p, v) in checks.items()}

@@ -18,12 +18,12 @@ def reduce_block(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_
     """Partial sums and extrema of one block of particles. On a GPU row b takes particles b, b + T, b + 2T, ...
     (T rows in all): neighbouring threads read neighbouring particles, so the reads are coalesced; on a CPU the
     b-th run of consecutive particles, so that each thread reads whole cache lines of its own. Either way the
-    order of every sum is fixed (the extrema, which steer the run, do not depend on it). With individual time steps the energies are those of the predicted
-    (current-time) velocity and thermal variable, the h iteration's loops are counted for the particles
-    active at this tick, and the clock's extrema are taken: the deepest bin, the longest time step, the
-    fastest drift and the ticks to the next step's end. Unless ``everything``, only what the force pass waits
-    for after a density pass is taken (the h iteration's status, the extrema of h); the other slots are
-    stale."""
+    order of every sum is fixed (the extrema, which steer the run, do not depend on it). With individual time
+    steps the energies are those of the predicted (current-time) velocity and thermal variable, the h
+    iteration's loops are counted for the particles active at this tick, and the clock's extrema are taken: the
+    deepest bin, the longest time step, the fastest drift and the ticks to the next step's end. Unless
+    ``everything``, only what the force pass waits for after a density pass is taken (the h iteration's
+    status, the extrema of h); the other slots are stale."""
     rows = iparams[I_REDUCE_ROWS]
     first = b
     stride = rows
