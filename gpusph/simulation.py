@@ -49,8 +49,8 @@ TICKS = 2 ** table.TICK_BITS  # ticks of a synchronisation interval
 GRID_SKIN = 0.1
 MAX_WAKE_ROUNDS = 64  # a wake-up spreads one neighbour per round; each round deepens a bin, at most 30 times
 GRID_H_RANGE = 1.25
-# the longest Courant factor allowed: Sod 1D (the hardest of the scenes measured) keeps a bounded energy error
-# up to 0.4 (7.6e-2) and blows up at 0.5; docs/results.md, "Stability"
+# the longest Courant factor allowed: Sod 1D, the hardest scene, stays bounded up to it and blows up beyond
+# (docs/results.md, "Stability")
 COURANT_STABLE = 0.4
 # a time step this far below the run's first one is a collapse, not physics (a collapse under gravity shortens
 # it by 1e3 or so): the run stops instead of crawling on

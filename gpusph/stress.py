@@ -184,7 +184,7 @@ def _cases() -> list[Case]:
                               precision=precision, check=l1_density_within(2e-2),
                               quick=precision == "f32" and scale > 1))
     # a jittered box at rest for 5 time units (6.5 sound crossings): the cubic spline pairs from ~100 neighbours
-    # on (Price 2012; measured here: a fifth to two thirds of the particles by t = 5), the Wendland kernels
+    # on (Price 2012; docs/results.md has the fractions), the Wendland kernels
     # never (Dehnen & Aly 2012); the quartic and quintic splines are reported; below a kernel's own weight
     # (Wendland C4: 20.6, C6: 28.4 in 3D) the neighbour number is refused
     for kernel in KERNELS:
@@ -193,7 +193,7 @@ def _cases() -> list[Case]:
                 False if kernel.startswith("wendland") else None)
             refused = kernels_own_weight(kernel, 3) >= n_ngb
             known = ("the quintic spline at a quarter of its 83.5 neighbours: too few for its support, the "
-                     "energy drifts by 2e-2 over 6.5 sound crossings") if (kernel, n_ngb) == ("quintic", 20.0) else None
+                     "energy drifts past the bound over 6.5 sound crossings") if (kernel, n_ngb) == ("quintic", 20.0) else None
             cases.append(Case(f"{kernel}, {n_ngb:g} neighbours at rest",
                               make=lambda k=kernel, m=n_ngb: static_box(k, m, 12, jitter=0.2), t_end=5.0,
                               max_steps=2000, check=pairs(expected),

@@ -51,8 +51,7 @@ def relax_glass(dim: int, per_side: int, seed: int = 0, steps: int = 300, dampin
 
 def smallest_tile(dim: int) -> int:
     """The fewest particles per side a glass tile can be relaxed with: h of the default neighbour number,
-    (N_ngb / V_d)^(1/d) spacings, below half the tile with 30% to spare for the random start's voids
-    (measured: 3D relaxes from 6 on, 2D from 6 on; 5 fails in both)."""
+    (N_ngb / V_d)^(1/d) spacings, below half the tile with 30% to spare for the random start's voids."""
     return math.ceil(2.0 * (kernels.DEFAULT_NEIGHBOURS[dim] / kernels.UNIT_BALL_VOLUME[dim]) ** (1.0 / dim) * 1.3)
 
 
