@@ -29,7 +29,8 @@ def _atomic_max(array, index, value):
 
 NUMPY_VOCABULARY = {
     "real": np.float64, "to_int": np.int32, "vec3": lambda x, y, z: np.array([x, y, z], dtype=np.float64),
-    "vec2i": lambda a, b: np.array([a, b], dtype=np.int64), "sqrt": np.sqrt, "pow": np.power, "exp": np.exp,
+    "vec2i": lambda a, b: np.array([a, b], dtype=np.int64), "vec4i": lambda *v: np.array(v, dtype=np.int64),
+    "sqrt": np.sqrt, "pow": np.power, "exp": np.exp,
     "floor": np.floor, "fabs": np.abs, "fmin": np.minimum, "fmax": np.maximum, "static": bool,
     "dot": lambda a, b: np.sum(np.asarray(a) * np.asarray(b), axis=-1), "cross": np.cross,
     "atomic_inc": _atomic_inc, "atomic_max": _atomic_max, "COALESCED": False,

@@ -78,7 +78,8 @@ class TaichiBackend(Backend):
 
         return {
             "COALESCED": self.device == "cuda",
-            "real": self.real, "vec3": self.vec, "vec2i": ti.types.vector(2, ti.i32), "to_int": ti.i32, "sqrt": ti.sqrt, "pow": ti.pow, "exp": ti.exp,
+            "real": self.real, "vec3": self.vec, "vec2i": ti.types.vector(2, ti.i32),
+            "vec4i": ti.types.vector(4, ti.i32), "to_int": ti.i32, "sqrt": ti.sqrt, "pow": ti.pow, "exp": ti.exp,
             "floor": ti.floor, "fabs": ti.abs, "fmin": ti.min, "fmax": ti.max, "dot": ti.math.dot,
             "cross": ti.math.cross, "static": ti.static, "atomic_inc": atomic_inc, "atomic_max": atomic_max, "ti": ti,
             "A_real": ti.types.ndarray(dtype=self.real, ndim=1), "A_vec": ti.types.ndarray(dtype=self.vec, ndim=1),

@@ -51,7 +51,8 @@ class WarpBackend(Backend):
 
         return {
             "COALESCED": self.device == "cuda",
-            "real": self.real, "vec3": self.vec, "vec2i": wp.vec2i, "to_int": wp.int32, "sqrt": wp.sqrt, "pow": wp.pow, "exp": wp.exp,
+            "real": self.real, "vec3": self.vec, "vec2i": wp.vec2i, "vec4i": wp.vec4i,
+            "to_int": wp.int32, "sqrt": wp.sqrt, "pow": wp.pow, "exp": wp.exp,
             "floor": wp.floor, "fabs": wp.abs, "fmin": wp.min, "fmax": wp.max, "dot": wp.dot,
             "cross": wp.cross, "static": wp.static, "atomic_inc": atomic_inc, "atomic_max": atomic_max, "wp": wp,
             "A_real": wp.array(dtype=self.real), "A_vec": wp.array(dtype=self.vec),

@@ -5,7 +5,7 @@ once with a small vocabulary of names that each compiler binds to its own primit
 
     real(x)          the floating-point type of the run (float32 or float64): every literal is ``real(0.5)``
     to_int(x)        cast to a 32-bit integer (truncation)
-    vec3(x, y, z)    a 3-vector of ``real``;  vec2i(a, b) a pair of ints
+    vec3(x, y, z)    a 3-vector of ``real``;  vec2i(a, b), vec4i(a, b, c, d) two and four ints
     sqrt, pow, exp, floor, fabs, fmin, fmax, dot, cross
     static(c)        compile-time branch elimination (``wp.static`` / ``ti.static``)
     atomic_inc(a, k) returns a[k] and adds 1 to it (only the grid's counting sort uses it)
@@ -32,7 +32,7 @@ The neighbour walk is written once, as a marker::
     for j in neighbours_symmetric(x_i, h_i):     # every j that may have r_ij < max(h_i, h_j)
         ...
 
-which :func:`expand_walks` turns into the hash-grid walk (``row_count`` / ``row_span`` of
+which :func:`expand_walks` turns into the hash-grid walk (``cell_span`` / ``row_pieces`` of
 ``gpusph.source.grid_loops``: on every level of the grid, the x-rows of cells the sphere cuts, each row one
 contiguous run of particles; the name ``LEVEL_REACH`` in the radius is the walked level's largest h)
 for the device compilers, and into a brute-force loop over all particles for the NumPy binding; a symmetric
@@ -56,7 +56,7 @@ from .fields import FIELDS
 
 # the names every compiler binds (checked when a backend compiles); COALESCED: whether the device reads memory
 # fastest where neighbouring threads read neighbouring elements (a GPU) rather than each thread its own run (a CPU)
-VOCABULARY = ("real", "to_int", "vec3", "vec2i", "sqrt", "pow", "exp", "floor", "fabs", "fmin", "fmax", "dot",
+VOCABULARY = ("real", "to_int", "vec3", "vec2i", "vec4i", "sqrt", "pow", "exp", "floor", "fabs", "fmin", "fmax", "dot",
               "cross", "static", "atomic_inc", "atomic_max", "COALESCED")
 
 FORMULA = "formula"
@@ -162,7 +162,7 @@ BRUTE_FORCE_WALK = "brute-force"
 
 
 def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list, walk: str, tag: int,
-               levels: bool = True, skin: bool = True, symmetric: bool = False) -> ast.For:
+               levels: bool = True, skin: bool = True, symmetric: bool = False) -> ast.For | list:
     """The loops that visit every candidate j of the sphere (centre, radius): over the grid's levels (or its
     one level, ``levels`` off), each radius grown by P_WALK_SKIN where the grid is kept over sub-steps
     (``skin``). ``symmetric``: ``radius`` is h_i, the sphere on each level max(h_i, the level's largest h),
@@ -172,7 +172,9 @@ def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list,
         nest = ast.parse(template).body[0]
         nest.body = body
         return nest
-    level, row, part, span, reach = (f"walk_{name}_{tag}" for name in ("level", "row", "part", "span", "radius"))
+    level, row, part, pieces, reach, rows_y, rows_z, begin, end = (
+        f"walk_{name}_{tag}" for name in ("level", "row", "part", "pieces", "radius", "rows_y", "rows_z", "begin",
+                                          "end"))
     c = ast.unparse(centre)
     h_i = ast.unparse(radius)
     if symmetric:
@@ -184,21 +186,30 @@ def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list,
     r = ast.unparse(_LevelReach(level if levels else "0").visit(radius))
     if skin:
         r = f"({r}) + params[P_WALK_SKIN]"
+    # the (y, z) cells the sphere overlaps, once per level; per x-row its pieces (two where a periodic x axis
+    # wraps the row), each one contiguous run of particles
     rows = (
-        f"for {row} in range(row_count({c}, {reach}, {level}, params, iparams)):\n"
-        f"    for {part} in range(2):\n"
-        f"        {span} = row_span({c}, {reach}, {trim}{level}, {row}, {part}, cell_start, cell_end, {h_max_cells},"
-        f" params, iparams)\n"
-        f"        for {ast.unparse(target)} in range({span}[0], {span}[1]):\n"
+        f"{rows_y} = cell_span({c}[1], {reach}, 1, {level}, params, iparams)\n"
+        f"{rows_z} = cell_span({c}[2], {reach}, 2, {level}, params, iparams)\n"
+        f"for {row} in range(({rows_y}[1] - {rows_y}[0] + 1) * ({rows_z}[1] - {rows_z}[0] + 1)):\n"
+        f"    {pieces} = row_pieces({c}, {reach}, {trim}{level}, {row}, {rows_y}, {rows_z}, cell_start, cell_end,"
+        f" {h_max_cells}, params, iparams)\n"
+        f"    for {part} in range(1 + PERIODIC_X):\n"
+        f"        {begin} = int({pieces}[0])\n"
+        f"        {end} = int({pieces}[1])\n"
+        f"        if {part} == 1:\n"
+        f"            {begin} = {pieces}[2]\n"
+        f"            {end} = {pieces}[3]\n"
+        f"        for {ast.unparse(target)} in range({begin}, {end}):\n"
         f"            pass\n"
     )
-    if not levels:  # the single grid: the walk as it was before the hierarchy, bit for bit
-        nest = ast.parse(rows.replace(reach, r).replace(level, "0")).body[0]
-        nest.body[0].body[1].body = body
+    if not levels:  # the single grid
+        nest = ast.parse(rows.replace(reach, r).replace(level, "0")).body
+        nest[2].body[1].body[3].body = body
         return nest
     template = f"for {level} in range(iparams[I_LEVELS]):\n    {reach} = {r}\n" + textwrap.indent(rows, "    ")
     nest = ast.parse(template).body[0]
-    nest.body[1].body[0].body[1].body = body
+    nest.body[3].body[1].body[3].body = body
     return nest
 
 

@@ -6,7 +6,7 @@ cells sized by its own largest h, their cells numbered one after the other (I_CE
 level: the density pass with the particle's own h, the force pass with max(h_i, the level's largest h), so
 r < max(h_i, h_j) is still found while a small-h particle no longer searches the largest h of the box.
 With one level (an h range under a factor 2, or ``grid_levels = 1``) it is the single grid sized by the
-largest h. Particles are sorted by cell, cells by (level, z, y, x). ``row_count`` and ``row_span`` are the
+largest h. Particles are sorted by cell, cells by (level, z, y, x). ``cell_span`` and ``row_pieces`` are the
 neighbour walk's logic: a walk (``for j in neighbours(x_i, radius):``, expanded by ``gpusph.source.codegen``)
 visits the x-rows of cells its sphere cuts, each row one contiguous run of particles shortened to the sphere's chord. Atomics are
 used only to count particles per cell; each cell's particles are then sorted by their previous index, so the
@@ -161,14 +161,6 @@ def slab_distance(x, cell, axis, level, full, params):
 
 
 @shared
-def row_count(x_i, radius, level, params, iparams):
-    """Number of x-rows of cells (fixed y, z) of a level within ``radius`` of x_i: the outer loop of a walk."""
-    span_y = cell_span(x_i[1], radius, 1, level, params, iparams)
-    span_z = cell_span(x_i[2], radius, 2, level, params, iparams)
-    return (span_y[1] - span_y[0] + 1) * (span_z[1] - span_z[0] + 1)
-
-
-@shared
 def cell_reaches(x, yz2, h_i, h_cell, cell, level, params):
     """Whether a particle of a cell (x-index ``cell`` of a level, its row's (y, z) slab at squared distance
     yz2) may lie within max(h_i, h_cell) of x, h_cell the largest h in the cell, so that r < max(h_i, h_j)
@@ -202,65 +194,82 @@ def reaching_cell(x, yz2, h_i, start, stop, step, row_base, level, cell_h_max, p
 
 
 @loop
-def row_span(x_i, radius, h_i, symmetric, level, row, part, cell_start, cell_end, cell_h_max, params, iparams):
-    """Particles [begin, end) of one piece of x-row ``row`` of a level that may lie within ``radius`` of x_i.
-
-    Particles are sorted by cell, cells by (z, y, x), so the cells of an x-row that overlap the sphere are one
-    contiguous range of particles: a pass reads a few long runs instead of 3^d short ones. A row whose (y, z)
-    slab is farther than ``radius`` is skipped; the x-extent shrinks to the sphere's chord in that row. On a
-    periodic x axis a row wrapping around the box comes in two pieces (``part`` 0 and 1). A ``symmetric``
-    walk (r < max(h_i, h_j): ``radius`` is the level's largest h) then drops the cells at either end of the
-    piece where no particle can be that close (``cell_reaches`` with the cells' largest h, ``cell_h_max``);
-    the others walk pass ``cell_start`` there, never read."""
+def piece_range(x, yz2, h_i, symmetric, first, last, row_base, level, cell_start, cell_end, cell_h_max, params):
+    """Particles [begin, end) of the cells first..last of one x-row (its first cell at ``row_base``); a
+    ``symmetric`` walk first drops the cells at either end where no particle can be close enough
+    (``cell_reaches`` with the cells' largest h, ``cell_h_max``, the row's (y, z) slab at squared distance
+    yz2); the other walks pass ``cell_start`` there, never read."""
     begin = int(0)
     end = int(0)
-    span_y = cell_span(x_i[1], radius, 1, level, params, iparams)
-    span_z = cell_span(x_i[2], radius, 2, level, params, iparams)
+    lo = int(first)
+    hi = int(last)
+    if hi >= lo:
+        if symmetric == 1:
+            lo = reaching_cell(x, yz2, h_i, first, last, 1, row_base, level, cell_h_max, params)
+            hi = reaching_cell(x, yz2, h_i, last, lo, -1, row_base, level, cell_h_max, params)
+        if hi >= lo:
+            begin = cell_start[row_base + lo]
+            end = cell_end[row_base + hi]
+    return vec2i(begin, end)
+
+
+@loop
+def row_pieces(x_i, radius, h_i, symmetric, level, row, span_y, span_z, cell_start, cell_end, cell_h_max, params,
+               iparams):
+    """Particles [begin, end) of the pieces of x-row ``row`` of a level that may lie within ``radius`` of x_i,
+    as (begin_0, end_0, begin_1, end_1); ``span_y``, ``span_z``: the level's cells the sphere overlaps on
+    those axes (``cell_span``), row ``row`` the (row % width_y)-th y and (row // width_y)-th z of them.
+
+    Particles are sorted by cell, cells by (z, y, x), so the cells of an x-row that overlap the sphere are one
+    contiguous range of particles: a pass reads a few long runs instead of 3^d short ones. An empty row (its
+    particle range is empty) costs two reads: on a level holding few particles most rows are. A row whose
+    (y, z) slab is farther than ``radius`` is skipped; the x-extent shrinks to the sphere's chord in that row.
+    On a periodic x axis a row wrapping around the box comes in two pieces (the second empty otherwise), both
+    from one chord. A ``symmetric`` walk (r < max(h_i, h_j): ``radius`` is the level's largest h) then trims
+    each piece (``piece_range``)."""
+    pieces = vec4i(0, 0, 0, 0)
     width_y = span_y[1] - span_y[0] + 1
     cell_y = span_y[0] + row % width_y
     cell_z = span_z[0] + row // width_y
-    ny = iparams[I_NCELL_X + 3 * level + 1]
-    nz = iparams[I_NCELL_X + 3 * level + 2]
-    full_y = int(0)
-    if width_y >= ny:
-        full_y = 1
-    full_z = int(0)
-    if span_z[1] - span_z[0] + 1 >= nz:
-        full_z = 1
-    dy = slab_distance(x_i[1], cell_y, 1, level, full_y, params)
-    dz = slab_distance(x_i[2], cell_z, 2, level, full_z, params)
-    chord2 = radius * radius - dy * dy - dz * dz
-    if chord2 >= real(0.0):
-        span_x = cell_span(x_i[0], sqrt(chord2), 0, level, params, iparams)
-        nx = iparams[I_NCELL_X + 3 * level]
-        first = span_x[0]
-        last = span_x[1]
-        if part == 0:
+    k = 3 * level
+    nx = iparams[I_NCELL_X + k]
+    ny = iparams[I_NCELL_X + k + 1]
+    nz = iparams[I_NCELL_X + k + 2]
+    row_base = iparams[I_CELL_BASE + level] + (((cell_z + nz) % nz) * ny + (cell_y + ny) % ny) * nx
+    if cell_end[row_base + nx - 1] > cell_start[row_base]:
+        full_y = int(0)
+        if width_y >= ny:
+            full_y = 1
+        full_z = int(0)
+        if span_z[1] - span_z[0] + 1 >= nz:
+            full_z = 1
+        dy = slab_distance(x_i[1], cell_y, 1, level, full_y, params)
+        dz = slab_distance(x_i[2], cell_z, 2, level, full_z, params)
+        yz2 = dy * dy + dz * dz
+        chord2 = radius * radius - yz2
+        if chord2 >= real(0.0):
+            span_x = cell_span(x_i[0], sqrt(chord2), 0, level, params, iparams)
+            first = span_x[0]
+            last = span_x[1]
+            # the piece inside [0, nx): from the wrapped start to the row's end, or the span clipped; the piece
+            # past the box's edge, wrapped: none unless the chord crosses it
+            first_0 = first
+            last_0 = last
+            first_1 = int(0)
+            last_1 = int(-1)
             if first < 0:
-                first = first + nx
-                last = nx - 1
+                first_0 = first + nx
+                last_0 = nx - 1
+                last_1 = last
             elif last > nx - 1:
-                last = nx - 1
-        else:
-            if first < 0:
-                first = 0
-            elif last > nx - 1:
-                first = 0
-                last = last - nx
-            else:
-                last = -1  # no second piece
-        if last >= first:
-            wrapped_y = (cell_y + ny) % ny
-            wrapped_z = (cell_z + nz) % nz
-            row_base = iparams[I_CELL_BASE + level] + (wrapped_z * ny + wrapped_y) * nx
-            if symmetric == 1:
-                yz2 = dy * dy + dz * dz
-                first = reaching_cell(x_i[0], yz2, h_i, first, last, 1, row_base, level, cell_h_max, params)
-                last = reaching_cell(x_i[0], yz2, h_i, last, first, -1, row_base, level, cell_h_max, params)
-            if last >= first:
-                begin = cell_start[row_base + first]
-                end = cell_end[row_base + last]
-    return vec2i(begin, end)
+                last_0 = nx - 1
+                last_1 = last - nx
+            head = piece_range(x_i[0], yz2, h_i, symmetric, first_0, last_0, row_base, level, cell_start, cell_end,
+                               cell_h_max, params)
+            tail = piece_range(x_i[0], yz2, h_i, symmetric, first_1, last_1, row_base, level, cell_start, cell_end,
+                               cell_h_max, params)
+            pieces = vec4i(head[0], head[1], tail[0], tail[1])
+    return pieces
 
 
 @launch
