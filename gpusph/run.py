@@ -279,9 +279,14 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
         atomic_write_text(os.path.join(out, CONFIG_NAME), resolved_config(record, prepared[3]))
     last_checkpoint = [wallclock.perf_counter()]
 
+    # the time of the last output: with individual time steps a checkpoint written at an output between two
+    # sub-steps holds the state of the sub-step before, and a resumed run must not write that output again
+    output_done = [resumed[2].get("output_time", -math.inf) if resumed else -math.inf]
+
     def checkpoint() -> None:
         if out:
-            write_checkpoint(out, *sim.state(), run={**record, "snapshots": snapshots})
+            write_checkpoint(out, *sim.state(), run={**record, "snapshots": snapshots,
+                                                     "output_time": output_done[0]})
             write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
             last_checkpoint[0] = wallclock.perf_counter()
 
@@ -294,6 +299,7 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
         if not out and setup.compare is None:
             return
         started = wallclock.perf_counter()
+        output_done[0] = s.time
         data = s.particles()
         fetched.update(time=s.time, data=data)
         if out:
@@ -323,6 +329,7 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
     if not resumed:
         on_output(sim)
     output_times = np.arange(1, int(np.floor(t_end / snap_every + 1e-9)) + 1) * snap_every
+    output_times = output_times[output_times > output_done[0]]
     loop_start, compared_before = wallclock.perf_counter(), comparing_s
     try:
         with stop:

@@ -14,6 +14,7 @@ individual`` runs the power-of-two bins of ``gpusph.source.timebins`` instead, s
 from __future__ import annotations
 
 import contextlib
+import copy
 import math
 import time as wallclock
 from dataclasses import asdict, dataclass, field, fields, replace
@@ -396,6 +397,7 @@ class Simulation:
         self.floored_particle_steps = 0  # particles held by the energy floor, summed over steps
         self.updates = 0  # particle updates (density and force passes), summed over steps
         self.woken = 0  # steps cut short by the time-step limiter's wake-up, summed over steps
+        self.output_state = None  # inside ``_drifted_to``: the run's own state (arrays, time, parameter row)
         self.skin = 0.0  # how far any particle may have drifted since the grid was built
         self.grid_h = 0.0  # the largest h the grid was built for
         self.grid_finest = 0.0  # the largest h of its finest level
@@ -719,27 +721,55 @@ class Simulation:
             self._check_bins()
         return self.last
 
+    def _next_tick_time(self) -> float:
+        """The time of the next sub-step (individual time steps), as ``substep`` will set it."""
+        start, delta, end = self.interval
+        tick = self.tick + int(round(self.reduced["tick_gap"]))
+        return end if tick >= TICKS else start + tick * (delta / TICKS)
+
+    @contextlib.contextmanager
+    def _drifted_to(self, t: float):
+        """(Individual time steps) the state at a time t between two sub-steps, for an output: every particle
+        drifted there as a sub-step drifts it (positions with their half-kicked velocities; v, the thermal
+        variable, h, the density, pressure, sound speed predicted), as GADGET and SWIFT write snapshots between
+        their time steps, so that no step is cut short for an output. On copies: the run's own state, and so
+        the run itself, is the same with outputs and without; ``state()`` inside gives that state."""
+        be, a = self.backend, self.arrays
+        written = [name for name in self.launches.kernels["drift"][1] if name in table.FIELDS]
+        saved = {name: be.to_numpy(a[name]) for name in written}
+        saved_time, saved_rows = self.time, self.rows.real.copy()
+        dt = t - self.time
+        self.rows.set(dt=dt, half_dt=0.5 * dt)
+        self.rows.upload(reals_only=True)
+        self.launches("drift", self.n)
+        self.time, self.output_state = t, (saved, saved_time, saved_rows)
+        try:
+            yield
+        finally:
+            for name, values in saved.items():
+                be.copy_into(a[name], values)
+            self.time, self.output_state = saved_time, None
+            self.rows.real[:] = saved_rows
+            self.rows.upload(reals_only=True)
+
     def run(self, t_end: float, output_times=(), on_output: Callable | None = None,
             on_step: Callable | None = None, max_steps: int | None = None) -> Diagnostics:
         """Advance to t_end, landing exactly on each output time (and calling ``on_output`` there).
 
         The interval to the next stop is split into equal steps no longer than the Courant step, so the run
-        lands on the stop without a tiny last step; with individual time steps into equal synchronisation
-        intervals (``open_interval``), each run sub-step by sub-step (``substep``), ``on_step`` after each."""
+        lands on the stop without a tiny last step. With individual time steps the synchronisation intervals
+        (``open_interval``) run to t_end, each sub-step by sub-step (``substep``), ``on_step`` after each; an
+        output time between two sub-steps is the state drifted there (``_drifted_to``), which leaves the run as
+        it is without outputs."""
         if not (math.isfinite(t_end) and t_end >= self.time):
             raise UserError(f"run to t = {t_end}: the end time must be finite and not before now ({self.time:g})")
-        stops = sorted({float(t) for t in output_times if self.time < t < t_end} | {float(t_end)})
-        for stop in stops:
+        outputs = sorted({float(t) for t in output_times if self.time < t < t_end})
+        if self.individual:
+            return self._run_individual(t_end, outputs, on_output, on_step, max_steps)
+        for stop in outputs + [float(t_end)]:
             while self.time < stop:
                 if max_steps is not None and self.step_count >= max_steps:
                     return self.last
-                if self.individual:
-                    if self.synchronised:
-                        self.open_interval(stop)
-                    diag = self.substep()
-                    if on_step:
-                        on_step(diag)
-                    continue
                 dt_cfl = self.last.dt_next
                 if not (dt_cfl > 0 and math.isfinite(dt_cfl)):
                     raise SimulationError(f"invalid time step {dt_cfl} at t = {self.time}")
@@ -754,6 +784,28 @@ class Simulation:
                     on_step(diag)
             if on_output:
                 on_output(self)
+        return self.last
+
+    def _run_individual(self, t_end: float, outputs: list, on_output, on_step, max_steps) -> Diagnostics:
+        outputs = list(outputs)
+        while self.time < t_end:
+            if max_steps is not None and self.step_count >= max_steps:
+                return self.last
+            if self.synchronised:
+                self.open_interval(t_end)
+            while outputs and outputs[0] < self._next_tick_time():
+                with self._drifted_to(outputs.pop(0)):
+                    if on_output:
+                        on_output(self)
+            diag = self.substep()
+            if on_step:
+                on_step(diag)
+            while outputs and outputs[0] <= self.time:  # an output on this sub-step's tick
+                outputs.pop(0)
+                if on_output:
+                    on_output(self)
+        if on_output:
+            on_output(self)
         return self.last
 
     def scale_velocities(self, factor: float) -> None:
@@ -792,12 +844,18 @@ class Simulation:
         the host scalars (``HOST_STATE``, the last and first diagnostics, the parameter rows, the grid's plan,
         the gravity tree's levels)."""
         arrays = {name: self.backend.to_numpy(array) for name, array in self.arrays.items()}
-        host = {name: getattr(self, name) for name in self.HOST_STATE}
-        host.update(last=asdict(self.last), initial=asdict(self.initial), rows_real=self.rows.real,
-                    rows_int=self.rows.int, grid_plan=[(p.lower, p.inv_cell, p.ncell) for p in self.grid.plan or []],
+        host = {name: copy.deepcopy(getattr(self, name)) for name in self.HOST_STATE}  # not the live objects
+        rows_real = self.rows.real
+        if self.output_state is not None:  # at an output between two sub-steps: the state the run goes on from
+            saved, host["time"], rows_real = self.output_state
+            arrays.update(saved)
+        host.update(last=asdict(self.last), initial=asdict(self.initial), rows_real=rows_real.copy(),
+                    rows_int=self.rows.int.copy(),
+                    grid_plan=[(p.lower, p.inv_cell, p.ncell) for p in self.grid.plan or []],
                     grid_ncells=self.grid.ncells, n=self.n, config=self.config.key())
         if self.tree is not None:  # the last build's levels, for a refresh of its moments
-            host["tree"] = {"levels": self.tree.levels, "nodes": self.tree.nodes, "capacity": self.tree.capacity}
+            host["tree"] = {"levels": list(self.tree.levels), "nodes": self.tree.nodes,
+                            "capacity": self.tree.capacity}
         return arrays, host
 
     def restore(self, arrays: dict[str, np.ndarray], host: dict) -> None:

@@ -91,3 +91,38 @@ def test_resume_refuses_what_it_cannot_continue(tmp_path):
                   "--max-steps", "5").returncode == 0
     result = gpusph("run", "noh", "--resume", str(out))
     assert result.returncode == 2 and "of scene sod, not noh" in result.stderr
+
+
+def test_a_checkpoint_at_an_output_between_sub_steps_resumes_without_writing_it_again(tmp_path, monkeypatch):
+    """With individual time steps a snapshot between two sub-steps is the drifted state while its checkpoint
+    holds the sub-step before: the run resumed from it writes that snapshot once and ends as the uninterrupted
+    run, to the bit."""
+    import shutil
+
+    import gpusph.run as run_module
+    from gpusph.io.checkpoint import read_checkpoint
+
+    scene = dict(scene="sedov", dim=2, n=32, backend="warp", precision="f64", t_end=0.006, snap_every=0.002,
+                 settings=["time_steps=individual"], progress=False)
+    whole, parts = tmp_path / "whole", tmp_path / "parts"
+    run_module.run_scene(**scene, out=str(whole))
+    written = run_module.write_diagnostics
+    copied = []
+
+    def copy_after_the_first_output(path, rows):  # checkpoint() writes the diagnostics after the checkpoint
+        written(path, rows)
+        if not copied and os.path.exists(tmp_path / "live" / "checkpoint.hdf5"):
+            if read_checkpoint(str(tmp_path / "live"))[2].get("output_time") == pytest.approx(0.002):
+                shutil.copytree(tmp_path / "live", parts, ignore=shutil.ignore_patterns(".gpusph.lock"))
+                copied.append(True)
+
+    monkeypatch.setattr(run_module, "write_diagnostics", copy_after_the_first_output)
+    run_module.run_scene(**scene, out=str(tmp_path / "live"))
+    monkeypatch.undo()
+    assert copied
+    arrays, host, record = read_checkpoint(str(parts))
+    assert host["time"] < 0.002 and record["snapshots"][-1] == "snapshot_0001.hdf5"
+    run_module.run_scene("sedov", out=str(parts), resume=True, progress=False)
+    assert sorted(n for n in os.listdir(whole) if n.startswith("snapshot_")) == \
+        sorted(n for n in os.listdir(parts) if n.startswith("snapshot_"))
+    assert_same_run(whole, parts)

@@ -155,3 +155,58 @@ def test_global_step_api_refuses_individual_steps():
         sim.step(1e-4)
     sim.run(0.002)
     assert math.isclose(sim.time, 0.002)
+
+
+def _raw(sim, *names):
+    return {name: sim.backend.to_numpy(sim.arrays[name]).astype(float) for name in names}
+
+
+def test_outputs_between_sub_steps_leave_the_run_as_it_is(target):
+    """An output time between two sub-steps is the state drifted there (x_i + v_i (t - t_k) with the
+    half-kicked v_i, the predicted v and thermal variable), as GADGET and SWIFT write snapshots; no step is
+    cut short for it, so a run with outputs ends bit for bit where the run without them ends."""
+    plain, _ = _simulation("sedov", 2, 32, target, ["time_steps=individual"])
+    plain.run(0.01)
+    sim, _ = _simulation("sedov", 2, 32, target, ["time_steps=individual"])
+    before = {}  # the last sub-step's raw state, by the time of the output that follows it
+    seen = []
+
+    def on_step(diag):
+        before.update(time=sim.time, **_raw(sim, "pos", "vel", "vel_pred", "accel", "ids"))
+
+    def on_output(s):
+        data = s.particles()
+        seen.append(s.time)
+        if s.time < 0.01 and s.time > before["time"]:  # between two sub-steps
+            dt = s.time - before["time"]
+            order = np.argsort(before["ids"])
+            rank = np.argsort(data["ids"])
+            size = np.array(s.domain.size[:2])
+            drifted = (before["pos"][order, :2] + before["vel"][order, :2] * dt - np.array(s.domain.lower[:2]))
+            expected = drifted % size + np.array(s.domain.lower[:2])
+            assert np.allclose(data["pos"][rank, :2], expected, rtol=0, atol=1e-12)
+            predicted = before["vel_pred"][order, :2] + before["accel"][order, :2] * dt
+            assert np.allclose(data["vel"][rank, :2], predicted, rtol=1e-12, atol=1e-14)
+
+    outputs = [0.0023, 0.005, 0.0071]
+    sim.run(0.01, output_times=outputs, on_output=on_output, on_step=on_step)
+    assert seen == pytest.approx(outputs + [0.01], abs=0)
+    assert sim.step_count == plain.step_count and sim.updates == plain.updates
+    for name, values in _raw(plain, "pos", "vel", "thermal", "h", "rho").items():
+        assert np.array_equal(values, _raw(sim, name)[name]), name
+
+
+def test_a_state_saved_at_an_output_between_sub_steps_continues_the_run(target):
+    """``state()`` inside an output between two sub-steps is the state the run goes on from: restored into a
+    new simulation, it ends where the uninterrupted run ends, to the bit."""
+    sim, _ = _simulation("sedov", 2, 32, target, ["time_steps=individual"])
+    saved = []
+    sim.run(0.008, output_times=[0.0037], on_output=lambda s: saved.append(s.state()) if s.time < 0.008 else None)
+    arrays, host = saved[0]
+    assert host["time"] < 0.0037 and not host["synchronised"]
+    resumed, _ = _simulation("sedov", 2, 32, target, ["time_steps=individual"])
+    resumed.restore(arrays, host)
+    resumed.run(0.008)
+    assert resumed.step_count == sim.step_count
+    for name, values in _raw(sim, "pos", "vel", "thermal", "h", "rho").items():
+        assert np.array_equal(values, _raw(resumed, name)[name]), name

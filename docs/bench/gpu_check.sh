@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The GPU checks, run on the device machine from the project's root after the wheels are staged
 # (../shared/gpu/README.md). Usage: bash docs/bench/gpu_check.sh bench|sedov|tests|gravity|combo
-#   bench: `gpusph bench throughput` of the code before the declare-once refactor (a copy in _baseline/) and of
-#          this code (and this code with one grid level), interleaved on the same warm machine;
+#   bench: `gpusph bench throughput` of the code before the declare-once refactor (a copy in _baseline/; any
+#          other code NAME but current and levels1 is a copy in _NAME/) and of this code (and this code with one
+#          grid level), interleaved on the same warm machine; BENCH_BACKENDS picks the frameworks;
 #   sedov3d: `gpusph run sedov --dim 3` at one resolution with individual steps and with the global step;
 #   sedov: `gpusph bench timesteps` on the 3D Sedov blast (global step, individual steps, no limiter);
 #   tests: the CUDA cases of the test suite (-k cuda), four shards at once, each with its own kernel caches;
@@ -16,9 +17,9 @@ case "$1" in
     set -- $specs
     while [ $# -ge 2 ]; do
       precision=$1; sizes=$2; shift 2
-      for backend in warp taichi; do
+      for backend in ${BENCH_BACKENDS:-warp taichi}; do
         for code in ${BENCH_CODES:-baseline current levels1}; do
-          dir=$PWD; extra=(); [ "$code" = baseline ] && dir=$PWD/_baseline
+          dir=$PWD/_$code; extra=(); [ "$code" = current ] || [ "$code" = levels1 ] && dir=$PWD
           [ "$code" = levels1 ] && extra=(--set grid_levels=1)
           (cd "$dir" && PYTHONPATH=/tmp/site:$dir python -m gpusph bench throughput --device cuda --backend "$backend" \
              --precision "$precision" --n "$sizes" --steps 30 "${extra[@]}" --out "$OUT/$code-$backend-$precision") 2>&1 \

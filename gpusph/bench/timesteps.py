@@ -23,8 +23,10 @@ from ..simulation import Parameters, Particles, Simulation
 from ..source.fields import MAX_LEVELS
 from .throughput import uniform_box
 
+# without the limiter the blast runs into particles asleep for the whole run and energy grows by its order: the
+# blow-up guard is off there, so that the run ends and its errors are measured
 MODES = (("global", ["time_steps=global"]), ("individual", ["time_steps=individual"]),
-         ("individual, no limiter", ["time_steps=individual", "limiter_factor=0"]))
+         ("individual, no limiter", ["time_steps=individual", "limiter_factor=0", "energy_guard=0"]))
 # (scene, dim, n, the metric reported)
 CASES = (("sedov", 3, 32, "shock_radius_error"),)
 # each scene's metric in the time-to-solution table (``--scenes``), and the resolution it is run at
