@@ -23,6 +23,9 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _add_run_options(p: argparse.ArgumentParser, scene) -> None:
+    if scene.NAME == "ic":
+        p.add_argument("--ic", dest="ic_file", default=None, metavar="FILE.hdf5",
+                       help="the initial conditions: a GADGET/SWIFT-style HDF5 file (gas in PartType0)")
     p.add_argument("--dim", type=int, choices=scene.DIMS, default=None,
                    help=f"dimension (default {scene.DIMS[0]})")
     p.add_argument("--n", type=int, default=None, help=f"resolution: {scene.RESOLUTION_HELP}")
@@ -376,7 +379,12 @@ def _terminate(signum, frame):
 
 def main(argv=None) -> int:
     parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if len(argv) > 1 and argv[0] == "run" and (argv[1] == "--ic" or argv[1].startswith("--ic=")):
+        argv.insert(1, "ic")  # gpusph run --ic FILE: the scene of initial conditions from a file
     args = parser.parse_args(argv)
+    if getattr(args, "ic_file", None):  # recorded absolute, so that --resume finds it from anywhere
+        args.settings.append(f"file={os.path.abspath(args.ic_file)}")
     try:
         if args.command == "info":
             return _info()
@@ -401,6 +409,10 @@ def main(argv=None) -> int:
         if args.config:
             _apply_config(args)
         dim = args.dim or SCENES[args.scene].DIMS[0]
+        if args.scene == "ic" and args.dim is None and args.ic_file:  # the file's own dimension
+            from .scenes.ic import file_dimension
+
+            dim = args.dim = file_dimension(args.ic_file)
         if args.out is not None and not args.out.strip():
             raise UserError("--out: an empty path (leave the option out for runs/<scene>_<dim>d)")
         out = args.resume or args.out or os.path.join("runs", f"{args.scene}_{dim}d")

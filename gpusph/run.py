@@ -233,7 +233,11 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
 
 def run_times(setup, t_end: float | None, snap_every: float | None, max_steps: int | None) -> tuple[float, float]:
     """The end time and the time between snapshots (the scene's where not given), checked."""
+    if t_end is None and math.isnan(setup.t_end):
+        raise UserError("initial conditions from a file have no end time of their own: give --t-end")
     t_end = setup.t_end if t_end is None else t_end
+    if snap_every is None and math.isnan(setup.snap_every):  # a tenth of the run
+        snap_every = t_end / 10 if t_end > 0 else 1.0
     snap_every = setup.snap_every if snap_every is None else snap_every
     if not (t_end >= 0 and math.isfinite(t_end)):
         raise UserError(f"--t-end must be >= 0 and finite (got {t_end})")
