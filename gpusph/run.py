@@ -38,10 +38,24 @@ def write_particles(path: str, sim: Simulation, data: dict, parameters: dict) ->
     d = sim.domain
     datasets = {name: data[key] if name == "ParticleIDs" else data[key].astype(sim.backend.np_real)
                 for key, name in snapshot_names(sim.config).items()}
+    # periodic axes in [0, BoxSize) as GADGET writes them (yt then places the box); the run's own frame is the
+    # file's plus BoxOrigin (``read_snapshot`` adds it back)
+    origin = np.array([d.lower[a] if a < d.dim and d.periodic[a] else 0.0 for a in range(3)])
+    if np.any(origin != 0):
+        shifted = (data["pos"] - origin).astype(sim.backend.np_real)
+        for axis in range(d.dim):
+            if d.periodic[axis]:  # a wrapped coordinate may round onto the far edge
+                edge = shifted.dtype.type(d.size[axis])
+                shifted[:, axis] = np.where(shifted[:, axis] >= edge, 0, np.maximum(shifted[:, axis], 0))
+        datasets["Coordinates"] = shifted
     extra = {name: datasets.pop(name) for name in list(datasets) if name not in STANDARD_DATASETS
              and name != "ParticleIDs"}  # e.g. self-gravity's Potential and Acceleration
+    attributes = {"Code": "gpusph " + __version__, "BoxOrigin": origin,
+                  "Periodic": np.array([int(a < d.dim and d.periodic[a]) for a in range(3)], dtype=np.int32),
+                  # GADGET-4's unit attributes: the run's code units, as given (no conversion)
+                  "UnitLength_in_cm": 1.0, "UnitMass_in_g": 1.0, "UnitVelocity_in_cm_per_s": 1.0}
     write_snapshot(path, time=sim.time, box_size=tuple(float(s) for s in d.size), dim=d.dim, datasets=datasets,
-                   extra_datasets=extra, attributes={"Code": "gpusph " + __version__}, parameters=parameters)
+                   extra_datasets=extra, attributes=attributes, parameters=parameters)
 
 
 @dataclass
@@ -270,7 +284,10 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
                            "Precision": sim.backend.precision, "Gamma": setup.parameters.gamma,
                            "ArtificialViscosityAlpha": setup.parameters.alpha, "Kernel": setup.parameters.kernel,
                            "ViscositySwitch": setup.parameters.viscosity_switch,
-                           "Formulation": sim.scheme.DESCRIPTION}
+                           "Formulation": sim.scheme.DESCRIPTION,
+                           "NeighbourNumber": setup.parameters.neighbour_number(dim),
+                           # every resolved parameter, by the name --set takes
+                           **{key: value for key, value in asdict(setup.parameters).items() if value is not None}}
     rows = [sim.initial.row()]
     snapshots = []
     if resumed:  # the rows and snapshots up to the checkpoint

@@ -28,7 +28,7 @@ import numpy as np
 
 from .diagnostics import atomic_path
 
-__all__ = ["write_snapshot", "read_snapshot", "snapshot_name"]
+__all__ = ["write_snapshot", "read_snapshot", "snapshot_name", "yt_load"]
 
 SMOOTHING_LENGTH_CONVENTION = (
     "kernel support radius h: W(r, h) = 0 for r >= h (GADGET/yt convention)"
@@ -185,7 +185,9 @@ def read_snapshot(path):
 
     Returns a dict with ``header`` (Header attributes), ``parameters``
     (``/Parameters`` attributes, empty if absent) and one numpy array per
-    ``/PartType0`` dataset, keyed by dataset name.
+    ``/PartType0`` dataset, keyed by dataset name. ``Coordinates`` are in the
+    run's own frame: the file's (periodic axes in [0, BoxSize), as GADGET
+    writes them) plus ``Header/BoxOrigin``.
     """
     with h5py.File(os.fspath(path), "r") as f:
         out = {
@@ -195,4 +197,37 @@ def read_snapshot(path):
         }
         for key, dset in f["PartType0"].items():
             out[key] = dset[()]
+    origin = out["header"].get("BoxOrigin")
+    if origin is not None and "Coordinates" in out and np.any(np.asarray(origin) != 0):
+        out["Coordinates"] = out["Coordinates"] + np.asarray(origin, dtype=out["Coordinates"].dtype)
     return out
+
+
+def yt_load(path, **kwargs):
+    """The snapshot in yt (its GADGET HDF5 frontend) with the run's box and units: the bounding box of
+    ``Header/BoxSizeVector`` on periodic axes (GADGET's one ``BoxSize`` is the largest edge: a non-cubic box
+    would sit in a corner of that cube) and the particles' extent on open ones, periodic again where every axis
+    is (yt turns periodicity off when given a box), and the code units as they are (yt's default assumes kpc,
+    1e10 solar masses and km/s). yt computes its ``temperature`` with gamma = 5/3 whatever the run's
+    (``/Parameters/Gamma``). ``kwargs`` go to ``yt.load``."""
+    import yt
+
+    with h5py.File(os.fspath(path), "r") as f:
+        header = dict(f["Header"].attrs)
+        coordinates = f["PartType0"]["Coordinates"][()]
+    box = np.asarray(header.get("BoxSizeVector", [header["BoxSize"]] * 3), dtype=np.float64)
+    periodic = np.asarray(header.get("Periodic", [1, 1, 1]), dtype=bool)
+    dim = int(header.get("Dimension", 3))
+    bounds = []
+    for axis in range(3):
+        if axis < dim and periodic[axis] and box[axis] > 0:
+            bounds.append([0.0, float(box[axis])])
+        else:  # an open axis (or one beyond the run's dimension): the particles' extent, padded
+            lo, hi = float(coordinates[:, axis].min()), float(coordinates[:, axis].max())
+            pad = max(1e-3 * (hi - lo), 1e-6 * max(abs(lo), abs(hi), 1.0))
+            bounds.append([lo - pad, hi + pad])
+    kwargs.setdefault("unit_base", {"length": (1.0, "cm"), "mass": (1.0, "g"), "velocity": (1.0, "cm/s")})
+    ds = yt.load(os.fspath(path), bounding_box=bounds, **kwargs)
+    if dim == 3 and np.all(periodic):
+        ds.force_periodicity()
+    return ds
