@@ -59,3 +59,18 @@ def test_yt_projects_the_sedov_shell_around_the_box_centre(tmp_path):
     r = np.hypot(x - (n - 1) / 2, y - (n - 1) / 2) / n  # in box lengths from the centre
     assert image[r < 0.05].mean() < image[(r > 0.15) & (r < 0.3)].mean()  # hollow centre, dense shell
     assert image[r < 0.05].mean() < image[r > 0.45].mean() * 1.5
+
+
+def test_yt_slices_the_2d_gresho_vortex_around_its_centre(tmp_path):
+    """A 2D snapshot (z = 0, the box [-0.5, 0.5)^2 written as [0, 1)^2): the vortex's speed in a yt slice peaks
+    on the ring r = 0.2 around the box's centre, where Gresho's v_phi does, and vanishes beyond r = 0.4."""
+    out = tmp_path / "gresho"
+    run_scene("gresho", 2, 32, backend="taichi", precision="f32", t_end=0.05, snap_every=0.05, out=str(out),
+              progress=False)
+    ds = yt_load(out / "snapshot_0001.hdf5")
+    image = np.array(yt.SlicePlot(ds, "z", ("gas", "velocity_magnitude")).frb["gas", "velocity_magnitude"])
+    n = image.shape[0]
+    y, x = np.indices(image.shape)
+    r = np.hypot(x - (n - 1) / 2, y - (n - 1) / 2) / n
+    ring = image[(r > 0.15) & (r < 0.25)].mean()
+    assert ring > 0.6 and ring > 2.5 * image[r < 0.04].mean() and ring > 20 * image[r > 0.45].mean()
