@@ -44,8 +44,8 @@ def _add_run_options(p: argparse.ArgumentParser, scene) -> None:
                    help="also write a checkpoint every this many minutes of wall time")
     p.add_argument("--config", default=None, metavar="FILE.toml",
                    help="the run's options (dim, n, backend, device, precision, t_end, snap_every, max_steps, out, "
-                        "threads) and a [set] table of parameters and scene settings; the command line wins. A run "
-                        "writes its resolved config.toml into its directory")
+                        "threads) and a [set] table of parameters and scene settings, in TOML (or YAML: FILE.yml); "
+                        "the command line wins. A run writes its resolved config.toml into its directory")
     p.add_argument("--set", dest="settings", action="append", default=[], metavar="KEY=VALUE",
                    help="a physics parameter (gamma, alpha, kernel, n_neighbours, courant, balsara, viscosity, "
                         f"h_tolerance, ...) or a scene setting ({', '.join(scene.SETTINGS)})")
@@ -327,19 +327,29 @@ CONFIG_KEYS = {"dim": int, "n": int, "backend": str, "device": str, "precision":
 
 
 def _apply_config(args) -> None:
-    """--config FILE (TOML, read with the standard library): options the command line left unset, and a [set]
-    table whose keys a --set of the same key overrides."""
+    """--config FILE (TOML, read with the standard library, or YAML where the name ends in .yml or .yaml, as
+    SWIFT's parameter files do): options the command line left unset, and a [set] table (a ``set:`` mapping)
+    whose keys a --set of the same key overrides."""
     import tomllib
+
+    import yaml
 
     from .run import toml_literal
 
+    is_yaml = args.config.lower().endswith((".yml", ".yaml"))
     try:
         with open(args.config, "rb") as handle:
-            data = tomllib.load(handle)
+            data = yaml.safe_load(handle) if is_yaml else tomllib.load(handle)
     except OSError as error:
         raise UserError(f"--config {args.config}: cannot read it ({error.strerror})") from None
     except tomllib.TOMLDecodeError as error:
         raise UserError(f"--config {args.config}: not valid TOML ({error})") from None
+    except yaml.YAMLError as error:
+        raise UserError(f"--config {args.config}: not valid YAML ({' '.join(str(error).split())})") from None
+    if data is None and is_yaml:
+        data = {}
+    if not isinstance(data, dict):
+        raise UserError(f"--config {args.config}: the file must hold a mapping of options (and a 'set' table)")
     scene = data.pop("scene", args.scene)
     if scene != args.scene:
         raise UserError(f"--config {args.config} is for scene '{scene}', not '{args.scene}'")

@@ -445,3 +445,26 @@ def test_plot_draws_a_runs_conservation_history(tmp_path):
     assert result.returncode == 0 and (out / "conservation.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     missing = gpusph("plot", str(tmp_path / "nothing"))
     assert missing.returncode == 2 and "no diagnostics.csv" in missing.stderr and "Traceback" not in missing.stderr
+
+
+def test_a_yaml_config_file_is_the_toml_one(tmp_path):
+    """--config FILE.yml (SWIFT's habit): the same options and ``set`` table as TOML give the same run, to the
+    bit; a malformed YAML file is one line and exit 2."""
+    toml_file, yaml_file = tmp_path / "run.toml", tmp_path / "run.yml"
+    toml_file.write_text('dim = 1\nn = 160\nbackend = "warp"\nt_end = 0.05\n[set]\ngamma = 1.4\nalpha = 0.8\n')
+    yaml_file.write_text("dim: 1\nn: 160\nbackend: warp\nt_end: 0.05\nset:\n  gamma: 1.4\n  alpha: 0.8\n")
+    runs = {}
+    for name, config in (("toml", toml_file), ("yaml", yaml_file)):
+        out = tmp_path / name
+        result = gpusph("run", "sod", "--config", str(config), "--out", str(out), "--quiet")
+        assert result.returncode == 0, result.stderr
+        runs[name] = read_snapshot(out / "snapshot_0001.hdf5")
+        assert json.loads((out / "gpusph_run.json").read_text())["parameters"]["alpha"] == 0.8
+    for key in ("Coordinates", "Velocities", "Density", "InternalEnergy"):
+        np.testing.assert_array_equal(runs["toml"][key], runs["yaml"][key])
+    bad = tmp_path / "bad.yaml"
+    for text, message in (("dim: [1\n", "not valid YAML"), ("- 1\n- 2\n", "must hold a mapping")):
+        bad.write_text(text)
+        result = gpusph("run", "sod", "--config", str(bad), "--out", str(tmp_path / "x"))
+        assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
+        assert len(result.stderr.strip().splitlines()) == 1
