@@ -794,8 +794,9 @@ class Simulation:
             if self.synchronised:
                 self.open_interval(t_end)
             while outputs and outputs[0] < self._next_tick_time():
-                with self._drifted_to(outputs.pop(0)):
-                    if on_output:
+                output = outputs.pop(0)
+                if on_output:
+                    with self._drifted_to(output):
                         on_output(self)
             diag = self.substep()
             if on_step:
