@@ -40,18 +40,18 @@ def write_particles(path: str, sim: Simulation, data: dict, parameters: dict) ->
                 for key, name in snapshot_names(sim.config).items()}
     # periodic axes in [0, BoxSize) as GADGET writes them (yt then places the box); the run's own frame is the
     # file's plus BoxOrigin (``read_snapshot`` adds it back)
-    origin = np.array([d.lower[a] if a < d.dim and d.periodic[a] else 0.0 for a in range(3)])
+    periodic = np.array([a < d.dim and d.periodic[a] for a in range(3)])
+    origin = np.where(periodic, d.lower, 0.0)
     if np.any(origin != 0):
         shifted = (data["pos"] - origin).astype(sim.backend.np_real)
-        for axis in range(d.dim):
-            if d.periodic[axis]:  # a wrapped coordinate may round onto the far edge
-                edge = shifted.dtype.type(d.size[axis])
-                shifted[:, axis] = np.where(shifted[:, axis] >= edge, 0, np.maximum(shifted[:, axis], 0))
+        edge = np.asarray(d.size, dtype=shifted.dtype)[periodic]
+        inside = shifted[:, periodic]  # a wrapped coordinate may round onto the far edge
+        shifted[:, periodic] = np.where(inside >= edge, 0, np.maximum(inside, 0))
         datasets["Coordinates"] = shifted
     extra = {name: datasets.pop(name) for name in list(datasets) if name not in STANDARD_DATASETS
              and name != "ParticleIDs"}  # e.g. self-gravity's Potential and Acceleration
     attributes = {"Code": "gpusph " + __version__, "BoxOrigin": origin,
-                  "Periodic": np.array([int(a < d.dim and d.periodic[a]) for a in range(3)], dtype=np.int32),
+                  "Periodic": periodic.astype(np.int32),
                   # GADGET-4's unit attributes: the run's code units, as given (no conversion)
                   "UnitLength_in_cm": 1.0, "UnitMass_in_g": 1.0, "UnitVelocity_in_cm_per_s": 1.0}
     write_snapshot(path, time=sim.time, box_size=tuple(float(s) for s in d.size), dim=d.dim, datasets=datasets,

@@ -686,12 +686,10 @@ class Simulation:
         """To the next tick at which a step ends (individual time steps): every particle drifted, the active
         ones' density and force passes, their closing kick and, unless the interval ends here, their next bin
         and opening kick, and the limiter's wake-up."""
-        start, delta, end = self.interval
         gap = int(round(self.reduced["tick_gap"]))
         if not 0 < gap <= TICKS - self.tick:
             raise SimulationError(f"the clock of the time bins is broken at t = {self.time:.6g} (gap {gap})")
-        tick_time = delta / TICKS
-        dt = gap * tick_time
+        dt = gap * (self.interval[1] / TICKS)
         self.tick += gap
         self.rows.set(dt=dt, half_dt=0.5 * dt)
         self.rows.set_int(tick=self.tick)
@@ -709,11 +707,10 @@ class Simulation:
             if self.tick == TICKS:
                 self._launch_active("close_step", n_active)
                 self.synchronised = True
-                self.time = end
             else:
                 self._launch_active("close_and_open", n_active)
-                self.time = start + self.tick * tick_time
                 self._limit(n_active)
+            self.time = self._clock_time(self.tick)
         self.step_count += 1
         self.updates += n_active
         with self._phase("host sync"):
@@ -721,11 +718,14 @@ class Simulation:
             self._check_bins()
         return self.last
 
+    def _clock_time(self, tick: int) -> float:
+        """The time of a tick of the synchronisation interval (its end exactly, despite round-off)."""
+        start, delta, end = self.interval
+        return end if tick >= TICKS else start + tick * (delta / TICKS)
+
     def _next_tick_time(self) -> float:
         """The time of the next sub-step (individual time steps), as ``substep`` will set it."""
-        start, delta, end = self.interval
-        tick = self.tick + int(round(self.reduced["tick_gap"]))
-        return end if tick >= TICKS else start + tick * (delta / TICKS)
+        return self._clock_time(self.tick + int(round(self.reduced["tick_gap"])))
 
     @contextlib.contextmanager
     def _drifted_to(self, t: float):

@@ -214,13 +214,15 @@ def yt_load(path, **kwargs):
 
     with h5py.File(os.fspath(path), "r") as f:
         header = dict(f["Header"].attrs)
-        coordinates = f["PartType0"]["Coordinates"][()]
-    box = np.asarray(header.get("BoxSizeVector", [header["BoxSize"]] * 3), dtype=np.float64)
-    periodic = np.asarray(header.get("Periodic", [1, 1, 1]), dtype=bool)
-    dim = int(header.get("Dimension", 3))
+        box = np.asarray(header.get("BoxSizeVector", [header["BoxSize"]] * 3), dtype=np.float64)
+        periodic = np.asarray(header.get("Periodic", [1, 1, 1]), dtype=bool)
+        dim = int(header.get("Dimension", 3))
+        boxed = [axis < dim and periodic[axis] and box[axis] > 0 for axis in range(3)]
+        # the particles' extent is needed only on open axes (and those beyond the run's dimension)
+        coordinates = None if all(boxed) else f["PartType0"]["Coordinates"][()]
     bounds = []
     for axis in range(3):
-        if axis < dim and periodic[axis] and box[axis] > 0:
+        if boxed[axis]:
             bounds.append([0.0, float(box[axis])])
         else:  # an open axis (or one beyond the run's dimension): the particles' extent, padded
             lo, hi = float(coordinates[:, axis].min()), float(coordinates[:, axis].max())

@@ -36,7 +36,6 @@ DIMS = (3, 2, 1)
 DEFAULT_N = {3: 1, 2: 1, 1: 1}
 SETTINGS = {"file": "", "periodic": True}
 DEFAULT_PARAMETERS = {}
-REQUIRED = ("Coordinates", "Velocities", "InternalEnergy")
 
 
 def _dataset(group, name: str, path: str, n: int | None = None) -> np.ndarray:
@@ -59,14 +58,18 @@ def _vectors(group, name: str, path: str, n: int, dim: int) -> np.ndarray:
     return out
 
 
+def _declared_dimension(f) -> int:
+    """The dimension an open IC file declares: SWIFT's Header/Dimension, 3 without it."""
+    return int(np.asarray(f["Header"].attrs.get("Dimension", 3)).ravel()[0]) if "Header" in f else 3
+
+
 def file_dimension(path: str) -> int:
-    """The dimension an IC file declares (SWIFT's Header/Dimension), 3 where it says none or is unreadable
-    (``read_ic`` then says why)."""
+    """The dimension an IC file declares, 3 where it says none or is unreadable (``read_ic`` then says why)."""
     import h5py
 
     try:
         with h5py.File(path, "r") as f:
-            return int(np.asarray(f["Header"].attrs.get("Dimension", 3)).ravel()[0]) if "Header" in f else 3
+            return _declared_dimension(f)
     except (OSError, ValueError, TypeError):
         return 3
 
@@ -88,7 +91,7 @@ def read_ic(path: str, dim: int) -> dict:
         if others:
             raise UserError(f"{path}: holds {', '.join(sorted(others))}: gpusph simulates gas (PartType0) only")
         header = dict(f["Header"].attrs) if "Header" in f else {}
-        file_dim = int(np.asarray(header.get("Dimension", 3)).ravel()[0])
+        file_dim = _declared_dimension(f)
         if file_dim != dim:
             raise UserError(f"{path} is {file_dim}D (Header/Dimension): run it with --dim {file_dim}")
         gas = f["PartType0"]
