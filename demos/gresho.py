@@ -87,7 +87,7 @@ def main(argv=None) -> int:
     fig.savefig(figure, dpi=110)
     plt.close(fig)
     render = render_particles(pos, data["rho"], os.path.join(out, "gresho_particles.png"), camera="xy",
-                              window_size=(800, 700), point_size=3)
+                              window_size=(800, 700), h=data["h"])
     print(f"wrote {figure} and {render}")
     return 0
 

@@ -137,7 +137,7 @@ def main(argv=None) -> int:
          "precision": r["summary"]["precision"], "parameters": r["summary"]["parameters"]} for r in runs])
     last = runs[-1]["summary"].particles
     render = render_particles(last["pos"], last["rho"], os.path.join(root, "kh_particles.png"), camera="xy",
-                              window_size=(800, 760), point_size=2)
+                              window_size=(800, 760), h=last["h"])
     print(f"wrote {figure} and {render}")
     return 0
 

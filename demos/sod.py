@@ -58,7 +58,8 @@ def main(argv=None) -> int:
                            x_ref, {"density": rho, "velocity": vel, "pressure": p},
                            os.path.join(out, "sod_profiles.png"), title=title, xlim=(-0.5, 0.5))
     render = render_particles(data["pos"], data["rho"], os.path.join(out, "sod_particles.png"),
-                              camera="xy" if args.dim == 1 else None, point_size=4 if args.dim == 1 else 5)
+                              camera="xy" if args.dim == 1 else None, point_size=4 if args.dim == 1 else None,
+                              h=data["h"])
     print(f"{label} {args.dim}D: L1 density {metrics['L1_density']:.3e}, velocity {metrics['L1_velocity']:.3e}, "
           f"pressure {metrics['L1_pressure']:.3e}; energy error {summary['energy_error']:.2e}; "
           f"{summary['particle_steps_per_s']:.3g} particle-steps/s")

@@ -88,7 +88,7 @@ def main(argv=None) -> int:
     fig.savefig(figure, dpi=110)
     plt.close(fig)
     render = render_particles(last["pos"], last["rho"], os.path.join(out, "square_particles.png"), camera="xy",
-                              window_size=(800, 700), point_size=3)
+                              window_size=(800, 700), h=last["h"])
     print(f"square: interface displacement {m['interface_displacement']:.4f} (max {m['interface_displacement_max']:.4f},"
           f" normal shift {m['interface_normal_shift']:.4f}), dense-phase displacement {m['dense_displacement']:.4f}, "
           f"corner fill {m['corner_fill']:.2f}, v_rms {m['velocity_rms']:.3e}, energy error "

@@ -71,6 +71,32 @@ def build_parser() -> argparse.ArgumentParser:
                                            "change and the momentum's drift against time, into DIR/conservation.png")
     plot.add_argument("dir", metavar="DIR", help="a run's output directory")
     plot.add_argument("--out", default=None, help="the PNG to write (default DIR/conservation.png)")
+    render = commands.add_parser(
+        "render", help="SPH-interpolated slices and column projections of snapshots (PNG), or a run's movie (MP4)",
+        description="draw a snapshot as an SPH-interpolated image on a pixel grid, computed by the backend: a "
+                    "slice (the interpolant on a plane, a 2D run's plane) or a column along a line of sight (the "
+                    "column density, or the density-weighted mean of another quantity); with a run's directory, "
+                    "every snapshot in it, or with --movie one MP4 of them")
+    render.add_argument("snapshot", metavar="SNAPSHOT", help="a snapshot file, or a run's directory")
+    render.add_argument("--quantity", default="density", help="density (default), internal_energy, pressure, "
+                        "entropy, speed, vx, vy, vz, h, alpha")
+    render.add_argument("--kind", choices=("slice", "column"), default="slice",
+                        help="slice (default) or column (3D runs)")
+    render.add_argument("--axis", default="z", help="the slice's normal or the line of sight: x, y or z (default)")
+    render.add_argument("--at", type=float, default=None, help="where the slice cuts its axis (default: the middle)")
+    render.add_argument("--resolution", type=int, default=512, help="pixels along the longer side (default 512)")
+    scale = render.add_mutually_exclusive_group()
+    scale.add_argument("--log", dest="log", action="store_true", default=None, help="a log colour scale")
+    scale.add_argument("--linear", dest="log", action="store_false",
+                       help="a linear colour scale (default: log where a positive quantity spans a factor 20)")
+    render.add_argument("--movie", default=None, metavar="FILE.mp4",
+                        help="with a run's directory: one MP4 of its snapshots (imageio-ffmpeg)")
+    render.add_argument("--fps", type=float, default=8.0, help="a movie's frames per second (default 8)")
+    render.add_argument("--out", default=None, help="the PNG to write (default: beside the snapshot, its name with "
+                        "the quantity and kind); with a directory: the directory the PNGs go to")
+    render.add_argument("--backend", choices=BACKENDS, default=None, help="compute framework (default as for run)")
+    render.add_argument("--device", choices=DEVICES, default=None, help="cpu or cuda (default as for run)")
+    render.add_argument("--precision", choices=PRECISIONS, default="f32", help="precision of the sums (default f32)")
     stress = commands.add_parser("stress", help="a battery of hard regimes with pass/fail criteria",
                                  description="a battery of hard regimes (blasts, implosions, contrasts, unit "
                                              "scalings, random and clumpy positions, vacuum, kernels at many "
@@ -383,6 +409,43 @@ def _resume_hint(args) -> str:
     return f"; continue with: gpusph run {args.scene} --resume {out}"
 
 
+def _render(args) -> int:
+    """``gpusph render``: one PNG per snapshot, or a movie of a run's snapshots."""
+    import glob
+
+    from .render.images import ImageMaker, axis_of, draw_image, image_of, resolution_of, write_movie
+
+    axis, resolution = axis_of(args.axis), resolution_of(args.resolution)
+    if not os.path.exists(args.snapshot):
+        raise UserError(f"render: {args.snapshot} does not exist")
+    directory = os.path.isdir(args.snapshot)
+    paths = sorted(glob.glob(os.path.join(args.snapshot, "snapshot_*.hdf5"))) if directory else [args.snapshot]
+    if not paths:
+        raise UserError(f"render: no snapshot_*.hdf5 in {args.snapshot}")
+    if args.movie and not directory:
+        raise UserError("render: --movie takes a run's directory (its snapshots are the frames)")
+    images = []
+    for path in paths:
+        try:
+            maker = ImageMaker(path, args.backend, args.device, args.precision)
+        except (OSError, KeyError) as error:
+            raise UserError(f"render: {path} is not a readable snapshot ({error})") from None
+        image = image_of(maker, args.kind, args.quantity, axis, args.at, resolution)
+        if args.movie:
+            images.append(image)
+            continue
+        stem = os.path.splitext(os.path.basename(path))[0]
+        name = f"{stem}_{args.quantity}_{image.kind}.png"
+        target = (os.path.join(args.out, name) if directory else args.out) if args.out else \
+            os.path.join(os.path.dirname(path), name)
+        if directory and args.out:
+            os.makedirs(args.out, exist_ok=True)
+        print(f"wrote {draw_image(image, target, log=args.log)}")
+    if args.movie:
+        print(f"wrote {write_movie(images, args.movie, fps=args.fps, log=args.log)}")
+    return 0
+
+
 def _terminate(signum, frame):
     raise Terminated()
 
@@ -402,6 +465,8 @@ def main(argv=None) -> int:
             return _bench(args)
         if args.command == "stress":
             return _stress(args)
+        if args.command == "render":
+            return _render(args)
         if args.command == "plot":
             from .render.history import plot_history
 

@@ -21,10 +21,11 @@ from .physics import gravity as gravity_physics
 from .physics.cooling import COOLING_FUNCTIONS
 from .physics.formulations import NAMES as FORMULATIONS
 from .physics.formulations import formulation as formulation_module
-from .source import codegen, fields, grid_loops, integrate, passes, reduce, timebins, tree
+from .source import codegen, fields, grid_loops, images, integrate, passes, reduce, timebins, tree
 
 SOURCE_MODULES = (grid_loops, passes, integrate, timebins, reduce)
 GRAVITY_MODULES = (gravity_physics, tree)  # compiled in only where self-gravity is on
+IMAGE_MODULES = (images,)  # compiled in only into an image maker's configuration
 GRAVITY = ("none", "direct", "tree")
 TREE_KEY_BITS = 30  # Morton key bits: TREE_KEY_BITS // dim per axis, and 2^30 is above every key (int32)
 
@@ -49,6 +50,7 @@ class KernelConfig:
     individual_steps: bool = False  # power-of-two time bins (gpusph.source.timebins)
     grid_levels: bool = False  # a hierarchy of grids, one per octave of h (the walks loop over its levels)
     gravity: str = "none"  # self-gravity: none | direct | tree (gpusph.source.tree)
+    images: bool = False  # an image maker's (gpusph.render.images): the grid and the pixels, no step
 
     @property
     def uses_gravity(self) -> bool:
@@ -62,6 +64,12 @@ class KernelConfig:
     def global_steps(self) -> bool:
         """One time step for every particle (the kick-drift-kick of ``source.integrate``)."""
         return not self.individual_steps
+
+    @property
+    def reorders_by_kind(self) -> bool:
+        """The grid reorders its arrays one by one through a spare array per kind (``reorder_<kind>``): where
+        memory counts (individual time steps carry many fields) and where the arrays are not a run's (images)."""
+        return self.individual_steps or self.images
 
     @property
     def uses_alpha_switch(self) -> bool:
@@ -159,7 +167,7 @@ def reorder_one_items(config: KernelConfig) -> list[Callable]:
     items = []
     for kind, name in reorder_templates(config).items():
         item = codegen.launch(codegen.exec_generated(grid_loops.reorder_one_source(name, kind), {}, f"reorder_{kind}"),
-                              when="individual_steps")
+                              when="reorders_by_kind", images=True)
         item.gpusph_arrays = ("order", name, f"{name}_out")
         items.append(item)
     return items
@@ -188,7 +196,8 @@ def assemble(config: KernelConfig, primitives: dict, compile_function: Callable[
 
     ``constant`` converts float constants (Warp: to float64, so that they keep full precision)."""
     scheme = config.scheme
-    modules = (*PHYSICS_MODULES, scheme, *SOURCE_MODULES, *(GRAVITY_MODULES if config.uses_gravity else ()))
+    modules = (*PHYSICS_MODULES, scheme, *SOURCE_MODULES, *(GRAVITY_MODULES if config.uses_gravity else ()),
+               *(IMAGE_MODULES if config.images else ()))
     namespace = codegen.build_namespace(modules, {}, module_name)
     for name, value in list(namespace.items()):
         if type(value) is float:  # module-level float constants, at full precision
@@ -265,6 +274,8 @@ def compile_launches(backend, config: KernelConfig) -> dict[str, tuple[Callable,
             when = getattr(item, "gpusph_when", None)
             if when is not None and not getattr(config, when):
                 continue  # never launched in this configuration: not compiled
+            if config.images and not getattr(item, "gpusph_images", False):
+                continue  # an image maker takes no step
             arguments = codegen.argument_names(item)[1:]
             names = [item.__name__]
             launches[item.__name__] = (backend.make_kernel(item, kinds, namespace), arguments)

@@ -55,7 +55,8 @@ def write_particles(path: str, sim: Simulation, data: dict, parameters: dict) ->
                   # GADGET-4's unit attributes: the run's code units, as given (no conversion)
                   "UnitLength_in_cm": 1.0, "UnitMass_in_g": 1.0, "UnitVelocity_in_cm_per_s": 1.0}
     write_snapshot(path, time=sim.time, box_size=tuple(float(s) for s in d.size), dim=d.dim, datasets=datasets,
-                   extra_datasets=extra, attributes=attributes, parameters=parameters)
+                   extra_datasets=extra, attributes=attributes, parameters=parameters, gamma=sim.parameters.gamma,
+                   convention=sim.parameters.snapshot_format)
 
 
 @dataclass

@@ -33,6 +33,7 @@ from .physics import kernels
 from .physics.gravity import SOFTENING_SUPPORT
 from .physics.conduction import CONDUCTION_SWITCHES
 from .physics.cooling import COOLING_FUNCTIONS
+from .io.snapshot import CONVENTIONS as SNAPSHOT_CONVENTIONS
 from .physics.viscosity import SWITCH_DEFAULTS, VISCOSITY_SWITCHES
 from .reduction import ReductionTree
 from .source import fields as table
@@ -135,6 +136,9 @@ class Parameters:
     # the blow-up guard: the run stops where the total energy has grown by more than this fraction of its
     # initial magnitude (0: off); far above any scheme's honest error, far below a blow-up's growth
     energy_guard: float = _bounded(0.5, low=0.0)
+    # the snapshots' header: gadget (GADGET's, which yt's GADGET frontend and pynbody read) or swift (SWIFT's,
+    # which swiftsimio reads: gpusph.io.snapshot); both carry SWIFT's unit metadata
+    snapshot_format: str = _bounded("gadget", choices=SNAPSHOT_CONVENTIONS)
 
     def check(self) -> None:
         for f in fields(self):
@@ -369,7 +373,7 @@ class Simulation:
                    "ids": particles.ids, "alpha_visc": np.full(n, parameters.alpha), "balsara": np.ones(n),
                    "alpha_cond": np.full(n, parameters.alpha_u)}
         for name, f in table.FIELDS.items():
-            if f.size != table.PER_PARTICLE or f.role == table.GRID:
+            if f.size != table.PER_PARTICLE or f.role in (table.GRID, table.IMAGE):
                 continue
             used = table.compiled(f, self.config)
             if name in initial and used:

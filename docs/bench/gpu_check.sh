@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # The GPU checks, run on the device machine from the project's root after the wheels are staged
-# (../shared/gpu/README.md). Usage: bash docs/bench/gpu_check.sh bench|sedov|tests|gravity|combo
+# (../shared/gpu/README.md). Usage: bash docs/bench/gpu_check.sh bench|sedov|tests|gravity|render|combo
 #   bench: `gpusph bench throughput` of the code before the declare-once refactor (a copy in _baseline/; any
 #          other code NAME but current and levels1 is a copy in _NAME/) and of this code (and this code with one
 #          grid level), interleaved on the same warm machine; BENCH_BACKENDS picks the frameworks;
 #   sedov3d: `gpusph run sedov --dim 3` at one resolution with individual steps and with the global step;
 #   sedov: `gpusph bench timesteps` on the 3D Sedov blast (global step, individual steps, no limiter);
 #   tests: the CUDA cases of the test suite (-k cuda), four shards at once, each with its own kernel caches;
-#   gravity: `gpusph bench gravity` on CUDA, one SPH + tree step at 1e7 particles, Evrard 1e5 to t = 3.
+#   gravity: `gpusph bench gravity` on CUDA, one SPH + tree step at 1e7 particles, Evrard 1e5 to t = 3;
+#   render: SPH-interpolated slice and column images of 1e5..1e7 particles (docs/bench/render_timing.py).
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader
@@ -43,6 +44,10 @@ case "$1" in
     python docs/bench/gravity_step.py 268 "${2:-warp}" cuda f32 2>&1 | tail -1 | tee "$OUT/gravity_step.json"
     timeout "${3:-240}" python -m gpusph run evrard --n 58 --device cuda --backend "${2:-warp}" --precision f32 \
       --out /tmp/evrard58 --quiet --json > "$OUT/evrard58.json" 2>&1; cp /tmp/evrard58/diagnostics.csv "$OUT/evrard58_diagnostics.csv"; tail -c 600 "$OUT/evrard58.json" ;;
+  render)  # SPH-interpolated images of 1e5..1e7 particles at 512^2 pixels, each framework
+    for backend in warp taichi; do
+      python docs/bench/render_timing.py "$backend" cuda f32 "${2:-1e5,1e6,1e7}" 2>&1 | grep '^{' | tee -a "$OUT/render.jsonl"
+    done ;;
   combo)  # what one call of a short device budget can hold: the CUDA suite, then the 1e7 gravity step
     bash "$0" tests 4 "${2:-330}"
     python docs/bench/gravity_step.py 268 warp cuda f32 2>&1 | tail -1 | tee "$OUT/gravity_step_warp.json" ;;

@@ -9,6 +9,14 @@ GADGET only knows a scalar ``BoxSize``; our boxes may be non-cubic, so the
 scalar is the largest edge (the cube yt assumes then encloses the box) and
 the true edges are written to the extra attribute ``BoxSizeVector``.
 
+Every snapshot also carries SWIFT's unit metadata: a ``/Units`` group (the code's unit of mass, length, time,
+current and temperature in cgs) and, on each dataset, the exponents of those units (``U_M exponent``, ...)
+and its conversion factor, so readers that take units from the file (swiftsimio) give every quantity its
+dimension. The ``swift`` convention (``write_snapshot(..., convention="swift")``) writes the header as SWIFT
+does, which swiftsimio needs and GADGET readers (yt's GADGET frontend) refuse: ``BoxSize`` per axis, ``Time``,
+``Redshift``, ``Scale-factor`` and ``Dimension`` as one-element arrays, and SWIFT's dataset names (Densities,
+SmoothingLengths, InternalEnergies, Pressures, Entropies) as links to GADGET's.
+
 String attributes are stored as fixed-length byte strings, as GADGET does
 (yt calls ``.decode()`` on ``Header/Code``); ``read_snapshot`` decodes them
 back to ``str``.  yt merges the ``/Parameters`` attributes into the header
@@ -37,6 +45,38 @@ SMOOTHING_LENGTH_CONVENTION = (
 # the datasets every gas snapshot holds, with their rank: (N, 3) or (N,)
 STANDARD_DATASETS = {"Coordinates": 2, "Velocities": 2, "Masses": 1, "InternalEnergy": 1, "Density": 1,
                      "SmoothingLength": 1, "Entropy": 1, "Pressure": 1}
+CONVENTIONS = ("gadget", "swift")
+# SWIFT's names for the GADGET datasets whose names differ (the swift convention links them)
+SWIFT_NAMES = {"Density": "Densities", "SmoothingLength": "SmoothingLengths", "InternalEnergy": "InternalEnergies",
+               "Pressure": "Pressures", "Entropy": "Entropies"}
+# SWIFT's /Units: the code units in cgs (gpusph's code units are written as they are: 1)
+UNIT_NAMES = ("Unit mass in cgs (U_M)", "Unit length in cgs (U_L)", "Unit time in cgs (U_t)",
+              "Unit current in cgs (U_I)", "Unit temperature in cgs (U_T)")
+# the header attributes SWIFT stores as one-element arrays
+SWIFT_ARRAYS = ("Time", "Redshift", "Scale-factor", "Dimension")
+
+
+def unit_exponents(name: str, dim: int, gamma: float):
+    """The exponents of mass, length and time of dataset ``name`` in a ``dim``-dimensional run (a density is a
+    mass per length^dim); None for a dataset of no known dimension. Entropy A = P / rho^gamma."""
+    pressure = (1.0, 2.0 - dim, -2.0)
+    table = {"Coordinates": (0.0, 1.0, 0.0), "SmoothingLength": (0.0, 1.0, 0.0), "Velocities": (0.0, 1.0, -1.0),
+             "Masses": (1.0, 0.0, 0.0), "Density": (1.0, -float(dim), 0.0), "InternalEnergy": (0.0, 2.0, -2.0),
+             "Pressure": pressure, "Entropy": (1.0 - gamma, 2.0 - dim + dim * gamma, -2.0),
+             "Acceleration": (0.0, 1.0, -2.0), "Potential": (0.0, 2.0, -2.0), "ParticleIDs": (0.0, 0.0, 0.0),
+             "ViscosityParameters": (0.0, 0.0, 0.0), "DiffusionParameters": (0.0, 0.0, 0.0)}
+    return table.get(name)
+
+
+def _unit_attributes(exponents) -> dict:
+    """SWIFT's per-dataset unit attributes for (mass, length, time) exponents, in code units of 1 cgs."""
+    mass, length, time = exponents
+    one = np.array([1.0])
+    return {"U_M exponent": np.array([mass]), "U_L exponent": np.array([length]), "U_t exponent": np.array([time]),
+            "U_I exponent": np.array([0.0]), "U_T exponent": np.array([0.0]), "h-scale exponent": np.array([0.0]),
+            "a-scale exponent": np.array([0.0]),
+            "Conversion factor to CGS (not including cosmological corrections)": one,
+            "Conversion factor to physical CGS (including cosmological corrections)": one}
 
 
 def snapshot_name(index):
@@ -114,15 +154,19 @@ def _check_parameter(key, value, header):
         raise TypeError(f"parameter {key!r} must be str/int/float/bool, got {type(value).__name__}")
 
 
-def write_snapshot(path, *, time, box_size, dim, datasets, extra_datasets=None, attributes=None, parameters=None):
+def write_snapshot(path, *, time, box_size, dim, datasets, extra_datasets=None, attributes=None, parameters=None,
+                   gamma=5.0 / 3.0, convention="gadget"):
     """Write one gas-particle snapshot atomically to ``path``.
 
     ``datasets`` maps GADGET dataset names to arrays: every name of ``STANDARD_DATASETS`` (Coordinates and
     Velocities (N, 3), zeros in unused dimensions; the others (N,)) and ``ParticleIDs``. Float arrays keep
     their float32/float64 dtype; ids are stored as uint64. ``extra_datasets`` (name -> (N, ...) array) go to
     ``/PartType0`` as well, ``attributes`` are extra ``/Header`` attributes and ``parameters`` become
-    attributes of a ``/Parameters`` group (values str/int/float/bool).
+    attributes of a ``/Parameters`` group (values str/int/float/bool). ``gamma`` gives the entropy's units;
+    ``convention`` is gadget (the default) or swift (the header as SWIFT writes it: see the module's text).
     """
+    if convention not in CONVENTIONS:
+        raise ValueError(f"convention must be one of {CONVENTIONS}, got {convention!r}")
     # Validate everything before touching the file system.
     missing = [name for name in (*STANDARD_DATASETS, "ParticleIDs") if name not in datasets]
     unknown = [name for name in datasets if name not in STANDARD_DATASETS and name != "ParticleIDs"]
@@ -143,6 +187,11 @@ def write_snapshot(path, *, time, box_size, dim, datasets, extra_datasets=None, 
         written[name] = arr
 
     header = _header(time, box_size, dim, n, written["Coordinates"].dtype == np.float64)
+    if convention == "swift":
+        header["BoxSize"] = np.asarray(box_size, dtype=np.float64)
+        header["Scale-factor"] = np.float64(1.0)
+        for key in SWIFT_ARRAYS:
+            header[key] = np.array([header[key]])
     for key, value in (attributes or {}).items():
         if key in header:
             raise ValueError(f"attribute {key!r} clashes with a standard Header attribute")
@@ -165,18 +214,31 @@ def write_snapshot(path, *, time, box_size, dim, datasets, extra_datasets=None, 
             par = f.create_group("Parameters")
             for key, value in parameters.items():
                 par.attrs[key] = _attr(value)
+        units = f.create_group("Units")
+        for key in UNIT_NAMES:
+            units.attrs[key] = np.array([1.0])
         part = f.create_group("PartType0")
         for key, arr in written.items():
-            part.create_dataset(key, data=arr)
+            dataset = part.create_dataset(key, data=arr)
+            exponents = unit_exponents(key, int(dim), gamma)
+            if exponents is not None:
+                for name, value in _unit_attributes(exponents).items():
+                    dataset.attrs[name] = value
         part["SmoothingLength"].attrs["convention"] = _attr(SMOOTHING_LENGTH_CONVENTION)
+        if convention == "swift":
+            for gadget, swift in SWIFT_NAMES.items():
+                part[swift] = h5py.SoftLink(f"/PartType0/{gadget}")
     with atomic_path(path) as tmp, open(tmp, "wb") as handle:
         handle.write(image.getbuffer())
 
 
-def _attr_value(value):
-    """h5py attribute -> python/numpy value (byte strings are decoded to str)."""
+def _attr_value(value, key=None):
+    """h5py attribute -> python/numpy value (byte strings are decoded to str, SWIFT's one-element header
+    arrays to their value)."""
     if isinstance(value, bytes):
         return value.decode("utf-8")
+    if key in SWIFT_ARRAYS and np.ndim(value) == 1 and len(value) == 1:
+        return value[0]
     return value
 
 
@@ -191,12 +253,14 @@ def read_snapshot(path):
     """
     with h5py.File(os.fspath(path), "r") as f:
         out = {
-            "header": {k: _attr_value(v) for k, v in f["Header"].attrs.items()},
+            "header": {k: _attr_value(v, k) for k, v in f["Header"].attrs.items()},
             "parameters": ({k: _attr_value(v) for k, v in f["Parameters"].attrs.items()}
                            if "Parameters" in f else {}),
         }
-        for key, dset in f["PartType0"].items():
-            out[key] = dset[()]
+        part = f["PartType0"]
+        for key in part:
+            if not isinstance(part.get(key, getlink=True), h5py.SoftLink):  # SWIFT's names for GADGET's datasets
+                out[key] = part[key][()]
     origin = out["header"].get("BoxOrigin")
     if origin is not None and "Coordinates" in out and np.any(np.asarray(origin) != 0):
         out["Coordinates"] = out["Coordinates"] + np.asarray(origin, dtype=out["Coordinates"].dtype)

@@ -249,6 +249,29 @@ def kernel_norms(name: str) -> dict:
     return norms
 
 
+def column_kernel_table(name: str, entries: int, nodes: int = 96) -> np.ndarray:
+    """The 3D kernel integrated along a line of sight, F(q) = sigma_3 int w(sqrt(q^2 + s^2)) ds over the chord
+    |s| < sqrt(1 - q^2), at q = k / (entries - 1): a particle of mass m adds m F(R / h) / h^2 to the column
+    density at projected distance R (int F(q) 2 pi q dq = 1). Gauss-Legendre on each chord piece between the
+    shape's knots, where the integrand is smooth."""
+    pieces = _pieces(name, 3)
+    knots = sorted({u_max for u_max, _ in pieces})
+    t, weights = np.polynomial.legendre.leggauss(nodes)
+    q = np.linspace(0.0, 1.0, entries)
+    total = np.zeros(entries)
+    lower = np.zeros(entries)
+    for knot in knots:  # s from the chord's last knot to where u = sqrt(q^2 + s^2) reaches this one
+        upper = np.sqrt(np.maximum(knot * knot - q * q, 0.0))
+        half = 0.5 * (upper - lower)
+        s = (lower + upper)[:, None] * 0.5 + half[:, None] * t[None, :]
+        u = np.sqrt(q[:, None] ** 2 + s * s)
+        w = sum(np.where(u < u_max, np.polynomial.polynomial.polyval(u, coefficients), 0.0)
+                for u_max, coefficients in pieces)
+        total += 2.0 * half * (w @ weights)  # both halves of the chord
+        lower = np.maximum(lower, upper)
+    return kernel_norms(name)[3] * total
+
+
 KERNELS = ("cubic", "quartic", "quintic", "wendland_c2", "wendland_c4", "wendland_c6")
 
 

@@ -9,8 +9,22 @@ import numpy as np
 from ..io.diagnostics import atomic_path
 
 
+def point_size_from_h(positions: np.ndarray, h, window_size) -> float:
+    """Points about one particle spacing wide on screen: the median h (the kernel's support radius, about twice
+    the spacing at the default neighbour numbers) over the extent, in pixels of the window's narrower side."""
+    extent = float(np.max(np.ptp(np.asarray(positions, dtype=np.float64), axis=0)))
+    if not extent > 0:
+        return 6.0
+    return float(np.clip(0.5 * float(np.median(h)) / extent * min(window_size), 1.0, 40.0))
+
+
 def render_particles(positions: np.ndarray, values: np.ndarray, path: str, label: str = "density",
-                     window_size=(1000, 600), point_size: float = 6.0, clim=None, camera=None) -> str:
+                     window_size=(1000, 600), point_size: float | None = None, clim=None, camera=None,
+                     h=None) -> str:
+    """The particles as points coloured by ``values``, off-screen (EGL without a display), written atomically.
+    ``point_size`` in pixels; without it, from the smoothing lengths ``h`` (``point_size_from_h``), else 6."""
+    if point_size is None:
+        point_size = point_size_from_h(positions, h, window_size) if h is not None else 6.0
     os.environ.setdefault("PYVISTA_OFF_SCREEN", "true")
     if not os.environ.get("DISPLAY"):
         # no X server: VTK would first try one ("bad X server connection") before rendering off-screen;

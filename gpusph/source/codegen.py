@@ -85,17 +85,20 @@ def loop(f: Callable) -> Callable:
     return f
 
 
-def launch(f: Callable | None = None, *, when: str | None = None, eager: bool = True) -> Callable:
+def launch(f: Callable | None = None, *, when: str | None = None, eager: bool = True,
+           images: bool = False) -> Callable:
     """Mark a loop body as a kernel of the same name: ``for i in range(n): f(i, *arrays)``; ``when`` (a
     ``KernelConfig`` property) compiles it only into the configurations that launch it; ``eager = False``
     leaves it, where a framework compiles at first launch, to its first launch (a diagnostic no step makes)
-    instead of compiling it with the configuration."""
+    instead of compiling it with the configuration; ``images``: an image maker's configuration
+    (``KernelConfig.images``: the grid and the pixels, no step) compiles it too."""
     if f is None:
-        return lambda g: launch(g, when=when, eager=eager)
+        return lambda g: launch(g, when=when, eager=eager, images=images)
     f = loop(f)
     f.gpusph_launch = True
     f.gpusph_when = when
     f.gpusph_eager = eager
+    f.gpusph_images = images
     return f
 
 
@@ -136,7 +139,7 @@ def rebind(f: Callable, namespace: dict, annotations: dict | None = None) -> Cal
 
 def _copy_marks(f: Callable, g: Callable) -> None:
     for attribute in ("gpusph_kind", "gpusph_launch", "gpusph_arrays", "gpusph_active", "gpusph_when",
-                      "gpusph_eager"):
+                      "gpusph_eager", "gpusph_images"):
         if hasattr(f, attribute):
             setattr(g, attribute, getattr(f, attribute))
 

@@ -30,6 +30,7 @@ ACTIVITY = "activity"  # individual time steps: the list of active particles and
 TREE = "tree"  # the gravity tree's: particles in tree order, the nodes (owned by gpusph.gravity.GravityTree)
 RUN = "run"  # the run-time parameter rows
 REDUCTION = "reduction"  # the reduction tree's levels, diagnostics
+IMAGE = "image"  # an SPH-interpolated image's (gpusph.source.images): the quantity drawn, the pixels
 
 # ---- sizes ----
 PER_PARTICLE = "particles"
@@ -153,6 +154,12 @@ FIELDS: dict[str, Field] = {
     "source": Field(REAL, REDUCTION, "a level of the reduction tree being merged", size=OWN),
     "target": Field(REAL, REDUCTION, "the level it is merged into", size=OWN),
     "counts": Field(INT, REDUCTION, "neighbour-search diagnostics, three per particle", size=OWN),
+    "quantity": Field(REAL, IMAGE, "the particle quantity an image interpolates (a slice: A_j / rho_j; a "
+                      "density-weighted projection: A_j)", when="images"),
+    "column_kernel": Field(REAL, IMAGE, "the smoothing kernel integrated along a line of sight, F(R / h) h^2, "
+                           "tabulated at COLUMN_ENTRIES points of R / h in [0, 1]", size=OWN, when="images"),
+    "pixels": Field(VEC, IMAGE, "an image's pixels: sum_j K_j q_j, sum_j K_j / rho_j, sum_j K_j (K_j = m_j W or "
+                    "m_j F: gpusph.source.images)", size=OWN, when="images"),
 }
 
 # datasets a snapshot holds beyond the fields: both forms of the thermal variable
@@ -228,6 +235,9 @@ REAL_PARAMETERS = (
     ("tree_scale", 1, "self-gravity: deepest-level cells per unit length, 2^TREE_BITS / edge"),
     ("walk_skin", 1, "how far any particle may have drifted since the grid was built (0 with the global step, "
      "which builds it every step): every neighbour walk searches this much farther"),
+    ("image_origin", 3, "an image's corner: where pixel (0, 0)'s lower corner lies"),
+    ("image_step_u", 3, "an image's pixel edge along its width, as a vector"),
+    ("image_step_v", 3, "and along its height"),
 )
 INT_PARAMETERS = (
     ("n", 1, "number of particles"),
@@ -249,6 +259,8 @@ INT_PARAMETERS = (
     ("tree_divisor", 1, "self-gravity: 2^(DIM (TREE_BITS - L - 1)): a key over it is its cell at level L + 1"),
     ("tree_blocks", 1, "self-gravity: blocks of TREE_BLOCK particles"),
     ("tree_nodes", 1, "self-gravity: nodes in all"),
+    ("image_width", 1, "an image's pixels across"),
+    ("image_column", 1, "1: an image is a column along the line of sight, 0: a slice"),
 )
 
 
@@ -300,7 +312,8 @@ STATUS = {
 # bin b lasts 2^(TICK_BITS - b) ticks. 30 bits keep every tick an int32.
 TICK_BITS = 30
 ACTIVE_BLOCK = 1024  # particles per block of the active list's compaction
+COLUMN_ENTRIES = 1025  # the column kernel's table: F at R / h = k / (COLUMN_ENTRIES - 1)
 
 # the names shared source reads from here
 CONSTANTS = {**PARAMETER_INDEX, **REDUCED_INDEX, **STATUS, "FAR": FAR, "TICK_BITS": TICK_BITS, "MAX_LEVELS": MAX_LEVELS,
-             "ACTIVE_BLOCK": ACTIVE_BLOCK}
+             "ACTIVE_BLOCK": ACTIVE_BLOCK, "COLUMN_ENTRIES": COLUMN_ENTRIES}

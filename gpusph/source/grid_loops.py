@@ -272,7 +272,7 @@ def row_pieces(x_i, radius, h_i, symmetric, level, row, span_y, span_z, cell_sta
     return pieces
 
 
-@launch
+@launch(images=True)
 def cell_smoothing_max(c, h, cell_start, cell_end, cell_h_max):
     """The largest h of each cell's particles (0 in an empty cell), for the symmetric walks' cell test: after
     every density pass, so that it holds for the h the force pass reads."""
@@ -282,12 +282,12 @@ def cell_smoothing_max(c, h, cell_start, cell_end, cell_h_max):
     cell_h_max[c] = largest
 
 
-@launch
+@launch(images=True)
 def zero_cells(c, cell_count):
     cell_count[c] = 0
 
 
-@launch
+@launch(images=True)
 def cell_index(i, pos, h, grid_level, cell_of, cell_count, params, iparams):
     """Counting sort, step 1: each particle's level and cell, and the number of particles per cell."""
     level = int(0)
@@ -299,7 +299,7 @@ def cell_index(i, pos, h, grid_level, cell_of, cell_count, params, iparams):
     atomic_inc(cell_count, c)
 
 
-@launch
+@launch(images=True)
 def scan_blocks(b, cell_count, cell_start, block_sum, iparams):
     """Counting sort, step 2a: exclusive scan of the counts inside one block of SCAN_BLOCK cells."""
     start = b * SCAN_BLOCK
@@ -324,13 +324,13 @@ def exclusive_scan(block_sum, count):
     return running
 
 
-@launch
+@launch(images=True)
 def scan_block_sums(k, block_sum, iparams):
     """Counting sort, step 2b (one thread): exclusive scan of the block totals."""
     exclusive_scan(block_sum, iparams[I_NSCAN_BLOCKS])
 
 
-@launch
+@launch(images=True)
 def scan_finish(c, cell_count, cell_start, cell_end, cell_fill, block_sum):
     """Counting sort, step 2c: add the block offsets; [cell_start, cell_end) are a cell's particles."""
     start = cell_start[c] + block_sum[c // SCAN_BLOCK]
@@ -339,7 +339,7 @@ def scan_finish(c, cell_count, cell_start, cell_end, cell_fill, block_sum):
     cell_fill[c] = 0
 
 
-@launch
+@launch(images=True)
 def scatter(i, cell_of, cell_start, cell_fill, order):
     """Counting sort, step 3: place each particle's index in its cell's range (order inside: arbitrary)."""
     c = cell_of[i]
@@ -347,7 +347,7 @@ def scatter(i, cell_of, cell_start, cell_fill, order):
     order[cell_start[c] + slot] = i
 
 
-@launch
+@launch(images=True)
 def sort_cells(c, cell_start, cell_end, order):
     """Counting sort, step 4: insertion-sort a cell's indices, so the new order is stable and reproducible."""
     start = cell_start[c]
