@@ -176,6 +176,13 @@ def _cases() -> list[Case]:
     for contrast, n in ((10, 320), (100, 1000), (1000, 1000), (10000, 10000)):
         cases.append(Case(f"contact, density contrast {contrast:g}",
                           ("sod", 1, n, (f"rho_r={1.0 / contrast:g}", "p_r=1")), t_end=0.05, quick=contrast == 100))
+    # in 3D the thin side's lattice is contrast^(1/3) times coarser: the cross-section (``width`` dense cells)
+    # holds whole thin cells and twice the thin side's h; past a contrast of 8 on lattices (the glass tiles
+    # would not fit)
+    for contrast, n, width, ic in ((8, 32, 16, "glass"), (64, 32, 20, "lattice"), (1000, 20, 50, "lattice")):
+        cases.append(Case(f"contact 3D, density contrast {contrast:g}",
+                          ("sod", 3, n, (f"rho_r={1.0 / contrast:g}", "p_r=1", f"width={width}", f"ic={ic}")),
+                          t_end=0.05))
     for scale in (1e10, 1e-10):
         for precision in ("f32", "f64"):
             cases.append(Case(f"sod in units x{scale:g} ({precision})",
