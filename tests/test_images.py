@@ -103,6 +103,8 @@ def test_slice_is_the_sph_interpolant_on_every_level(target):
     ref_density, ref_energy = brute_slice(pos, h, mass, rho, u, density.extent, (24, 24), 0.3)
     assert np.allclose(density.values, ref_density, rtol=1e-11, atol=0)
     assert np.allclose(energy.values, ref_energy, rtol=1e-11, atol=0)
+    # a plane given two periods away is the same plane
+    assert np.allclose(maker.slice("density", axis=2, at=2.3, resolution=24).values, ref_density, rtol=1e-8)
 
 
 def test_column_is_the_line_of_sight_integral(target):

@@ -126,6 +126,8 @@ class ImageMaker:
             lo, hi = (self.lower[axis], self.lower[axis] + self.size[axis]) if self.periodic[axis] else \
                 (self.pos[:, axis].min(), self.pos[:, axis].max())
             at = 0.5 * (lo + hi) if at is None else float(at)
+            if self.periodic[axis]:  # the plane's image inside the box
+                at = lo + (at - lo) % self.size[axis]
             offset = self.pos[:, axis] - at
             if self.periodic[axis]:
                 offset -= self.size[axis] * np.round(offset / self.size[axis])
