@@ -85,6 +85,9 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--axis", default="z", help="the slice's normal or the line of sight: x, y or z (default)")
     render.add_argument("--at", type=float, default=None, help="where the slice cuts its axis (default: the middle)")
     render.add_argument("--resolution", type=int, default=512, help="pixels along the longer side (default 512)")
+    render.add_argument("--region", default=None, metavar="LEFT,RIGHT,BOTTOM,TOP",
+                        help="the part of the plane to draw, in the image's axes (default: the box, or the "
+                             "particles' extent on open axes)")
     scale = render.add_mutually_exclusive_group()
     scale.add_argument("--log", dest="log", action="store_true", default=None, help="a log colour scale")
     scale.add_argument("--linear", dest="log", action="store_false",
@@ -416,6 +419,7 @@ def _render(args) -> int:
     from .render.images import ImageMaker, axis_of, draw_image, image_of, resolution_of, write_movie
 
     axis, resolution = axis_of(args.axis), resolution_of(args.resolution)
+    region = args.region.split(",") if args.region else None
     if not os.path.exists(args.snapshot):
         raise UserError(f"render: {args.snapshot} does not exist")
     directory = os.path.isdir(args.snapshot)
@@ -430,7 +434,7 @@ def _render(args) -> int:
             maker = ImageMaker(path, args.backend, args.device, args.precision)
         except (OSError, KeyError) as error:
             raise UserError(f"render: {path} is not a readable snapshot ({error})") from None
-        image = image_of(maker, args.kind, args.quantity, axis, args.at, resolution)
+        image = image_of(maker, args.kind, args.quantity, axis, args.at, resolution, region)
         if args.movie:
             images.append(image)
             continue

@@ -105,6 +105,10 @@ def test_slice_is_the_sph_interpolant_on_every_level(target):
     assert np.allclose(energy.values, ref_energy, rtol=1e-11, atol=0)
     # a plane given two periods away is the same plane
     assert np.allclose(maker.slice("density", axis=2, at=2.3, resolution=24).values, ref_density, rtol=1e-8)
+    # a region reaching past the periodic box: its images
+    zoom = maker.slice("internal_energy", axis=2, at=0.3, resolution=16, region=(0.3, 0.7, -0.6, -0.2))
+    assert zoom.extent == (0.3, 0.7, -0.6, -0.2) and zoom.values.shape == (16, 16)
+    assert np.allclose(zoom.values, brute_slice(pos, h, mass, rho, u, zoom.extent, (16, 16), 0.3)[1], rtol=1e-11)
 
 
 def test_column_is_the_line_of_sight_integral(target):
@@ -206,6 +210,9 @@ def test_render_bad_input_is_one_line_and_exit_2(tmp_path):
         (["render", str(tmp_path / "line" / "snapshot_0000.hdf5")], "profiles"),
         (["render", str(tmp_path / "missing.hdf5")], "does not exist"),
         (["render", str(tmp_path / "plane"), "--resolution", "0"], "resolution"),
+        (["render", plane, "--region", "0,1,0"], "four numbers"),
+        (["render", plane, "--region", "0.5,0.2,0,1"], "is empty"),
+        (["render", plane, "--region", "0,1.5,0,1"], "wider than the periodic box"),
     ]
     for args, words in cases:
         result = gpusph(*args)

@@ -113,9 +113,10 @@ class ImageMaker:
 
     # ------------------------------------------------------------------ images
     def slice(self, quantity: str = "density", axis: int = 2, at: float | None = None,
-              resolution: int = 512) -> Image:
+              resolution: int = 512, region=None) -> Image:
         """The SPH interpolant on the plane ``axis`` = ``at`` (default: the middle), Shepard-normalised; the
-        density is the SPH density there. A 2D run: its plane."""
+        density is the SPH density there. A 2D run: its plane. ``region`` (left, right, bottom, top) in the
+        image's axes: a part of the plane (default: the box, or the particles' extent on open axes)."""
         a, b = self._image_axes(axis)
         values = _quantity(self.data, quantity)
         resolution = resolution_of(resolution)
@@ -137,18 +138,19 @@ class ImageMaker:
             plane[axis] = at
             where = f"{AXES[axis]} = {at:.4g}"
         quantity_values = values[keep] / self.rho[keep]
+        extent = self._extent(a, b, region)
         sums = self._pixels(self.dim, self.pos[keep], self.h[keep], self.mass[keep], self.rho[keep],
-                            quantity_values, (a, b), plane, resolution, column=False)
+                            quantity_values, (a, b), plane, resolution, extent, column=False)
         if quantity == "density":
             image = sums[..., 2]
         else:
             with np.errstate(invalid="ignore", divide="ignore"):
                 image = np.where(sums[..., 1] > 0, sums[..., 0] / sums[..., 1], np.nan)
-        return Image(image, self._extent(a, b), (AXES[a], AXES[b]), quantity, SLICE, self.time, where)
+        return Image(image, extent, (AXES[a], AXES[b]), quantity, SLICE, self.time, where)
 
-    def column(self, quantity: str = "density", axis: int = 2, resolution: int = 512) -> Image:
+    def column(self, quantity: str = "density", axis: int = 2, resolution: int = 512, region=None) -> Image:
         """Along the line of sight ``axis``: the column density int rho dl, or the density-weighted mean of
-        another quantity (yt's weighted projection). 3D runs only."""
+        another quantity (yt's weighted projection). 3D runs only. ``region`` as for a slice."""
         if self.dim != 3:
             raise UserError(f"render: a column needs a 3D run (this one is {self.dim}D: draw a slice)")
         a, b = self._image_axes(axis)
@@ -156,25 +158,39 @@ class ImageMaker:
         resolution = resolution_of(resolution)
         flat = np.zeros_like(self.pos)
         flat[:, 0], flat[:, 1] = self.pos[:, a], self.pos[:, b]
+        extent = self._extent(a, b, region)
         sums = self._pixels(2, flat, self.h, self.mass, self.rho, values, (a, b), np.zeros(3), resolution,
-                            column=True)
+                            extent, column=True)
         if quantity == "density":
             image = sums[..., 2]
         else:
             with np.errstate(invalid="ignore", divide="ignore"):
                 image = np.where(sums[..., 2] > 0, sums[..., 0] / sums[..., 2], np.nan)
-        return Image(image, self._extent(a, b), (AXES[a], AXES[b]), quantity, COLUMN, self.time,
+        return Image(image, extent, (AXES[a], AXES[b]), quantity, COLUMN, self.time,
                      f"along {AXES[axis]}")
 
-    def _extent(self, a: int, b: int) -> tuple[float, float, float, float]:
-        return (*self._span(a), *self._span(b))
+    def _extent(self, a: int, b: int, region=None) -> tuple[float, float, float, float]:
+        """The image's (left, right, bottom, top): ``region``, checked, else the spans of its two axes. On a
+        periodic axis a region may reach past the box (its images are drawn)."""
+        if region is None:
+            return (*self._span(a), *self._span(b))
+        try:
+            left, right, bottom, top = (float(v) for v in region)
+        except (TypeError, ValueError):
+            raise UserError("render: a region is left,right,bottom,top (four numbers)") from None
+        if not (right > left and top > bottom and all(np.isfinite([left, right, bottom, top]))):
+            raise UserError(f"render: the region {left:g},{right:g},{bottom:g},{top:g} is empty")
+        for axis, lo, hi in ((a, left, right), (b, bottom, top)):
+            if self.periodic[axis] and hi - lo > self.size[axis] * (1 + 1e-12):
+                raise UserError(f"render: the region is wider than the periodic box along {AXES[axis]}")
+        return left, right, bottom, top
 
     def _pixels(self, dim: int, pos, h, mass, rho, quantity, axes: tuple[int, int], plane, resolution: int,
-                column: bool) -> np.ndarray:
+                extent, column: bool) -> np.ndarray:
         """The three sums of ``source.images`` for every pixel, as (height, width, 3): the particles given
         (in a 2D column: projected, their image axes as x and y) on a grid of ``dim`` dimensions."""
         a, b = axes
-        (u0, u1), (v0, v1) = self._span(a), self._span(b)
+        u0, u1, v0, v1 = extent
         longest = max(u1 - u0, v1 - v0)
         width = max(1, round(resolution * (u1 - u0) / longest))
         height = max(1, round(resolution * (v1 - v0) / longest))
@@ -314,11 +330,12 @@ def write_movie(images: list[Image], path: str, fps: float = 8.0, log: bool | No
     return path
 
 
-def image_of(maker: ImageMaker, kind: str, quantity: str, axis: int, at: float | None, resolution: int) -> Image:
+def image_of(maker: ImageMaker, kind: str, quantity: str, axis: int, at: float | None, resolution: int,
+             region=None) -> Image:
     """One image of a snapshot: ``kind`` slice or column."""
     if kind == COLUMN:
-        return maker.column(quantity, axis, resolution)
-    return maker.slice(quantity, axis, at, resolution)
+        return maker.column(quantity, axis, resolution, region)
+    return maker.slice(quantity, axis, at, resolution, region)
 
 
 def resolution_of(text) -> int:

@@ -24,13 +24,15 @@ COLUMN_INTERVALS = float(COLUMN_ENTRIES - 1)  # a float constant: the compilers 
 
 @shared
 def pixel_centre(p, params, iparams):
-    """The centre of pixel p (row-major, ``I_IMAGE_WIDTH`` pixels across) in the run's coordinates."""
+    """The centre of pixel p (row-major, ``I_IMAGE_WIDTH`` pixels across) in the run's coordinates, wrapped
+    into the box on periodic axes (an image may reach past it)."""
     width = iparams[I_IMAGE_WIDTH]
     u = real(p % width) + real(0.5)
     v = real(p // width) + real(0.5)
-    return vec3(params[P_IMAGE_ORIGIN] + u * params[P_IMAGE_STEP_U] + v * params[P_IMAGE_STEP_V],
+    return wrap_position(vec3(params[P_IMAGE_ORIGIN] + u * params[P_IMAGE_STEP_U] + v * params[P_IMAGE_STEP_V],
                 params[P_IMAGE_ORIGIN + 1] + u * params[P_IMAGE_STEP_U + 1] + v * params[P_IMAGE_STEP_V + 1],
-                params[P_IMAGE_ORIGIN + 2] + u * params[P_IMAGE_STEP_U + 2] + v * params[P_IMAGE_STEP_V + 2])
+                params[P_IMAGE_ORIGIN + 2] + u * params[P_IMAGE_STEP_U + 2] + v * params[P_IMAGE_STEP_V + 2]),
+                         params)
 
 
 @loop
