@@ -16,9 +16,17 @@ from .backends import BACKENDS, DEVICES, PRECISIONS
 from .errors import SimulationError, Terminated, UserError
 
 
+def _say(line: str) -> None:
+    """A one-line error on stderr: from rank 0 alone in a distributed run (every rank meets the same one)."""
+    from .parallel import launcher_rank
+
+    if launcher_rank() == 0:
+        sys.stderr.write(line)
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # argparse's own errors: one line, exit 2
-        sys.stderr.write(f"gpusph: error: {message}\n")
+        _say(f"gpusph: error: {message}\n")
         raise SystemExit(2)
 
 
@@ -506,16 +514,18 @@ def main(argv=None) -> int:
                             checkpoint_every=None if args.checkpoint_every is None else 60 * args.checkpoint_every
                             ).summary
         summary["out"] = out
+        if summary.get("rank", 0) != 0:  # rank 0 reports a distributed run
+            return 0
         if args.json:
             print(json.dumps(summary, indent=2, default=float))
         else:
             _print_summary(summary)
         return 0
     except UserError as exc:
-        sys.stderr.write(f"gpusph: error: {exc}\n")
+        _say(f"gpusph: error: {exc}\n")
         return 2
     except SimulationError as exc:
-        sys.stderr.write(f"gpusph: the run stopped: {exc}\n")
+        _say(f"gpusph: the run stopped: {exc}\n")
         return 1
     except OSError as exc:  # a full disk, an output directory removed or made read-only mid-run
         sys.stderr.write(f"gpusph: cannot write: {exc.strerror or exc} ({exc.filename or 'output'}); what was "

@@ -51,6 +51,7 @@ class KernelConfig:
     grid_levels: bool = False  # a hierarchy of grids, one per octave of h (the walks loop over its levels)
     gravity: str = "none"  # self-gravity: none | direct | tree (gpusph.source.tree)
     images: bool = False  # an image maker's (gpusph.render.images): the grid and the pixels, no step
+    distributed: bool = False  # one rank of an MPI run (gpusph.parallel): halo particles beside its own
 
     @property
     def uses_gravity(self) -> bool:
@@ -64,6 +65,12 @@ class KernelConfig:
     def global_steps(self) -> bool:
         """One time step for every particle (the kick-drift-kick of ``source.integrate``)."""
         return not self.individual_steps
+
+    @property
+    def launches_over_lists(self) -> bool:
+        """The passes are also compiled over a list of particles (``codegen.active``): the active ones of
+        individual time steps, a distributed rank's own."""
+        return self.individual_steps or self.distributed
 
     @property
     def reorders_by_kind(self) -> bool:
@@ -144,6 +151,7 @@ def configuration_constants(config: KernelConfig) -> dict[str, Any]:
         "USE_GRID_LEVELS": bool(config.grid_levels),
         "USE_GRAVITY": config.uses_gravity,
         "USE_TREE": config.uses_tree,
+        "DISTRIBUTED": bool(config.distributed),
         "TREE_BITS": TREE_KEY_BITS // config.dim,
         "TREE_CELLS": 2 ** (TREE_KEY_BITS // config.dim),
         "TREE_SENTINEL": 2 ** TREE_KEY_BITS,
@@ -279,7 +287,7 @@ def compile_launches(backend, config: KernelConfig) -> dict[str, tuple[Callable,
             arguments = codegen.argument_names(item)[1:]
             names = [item.__name__]
             launches[item.__name__] = (backend.make_kernel(item, kinds, namespace), arguments)
-            if config.individual_steps and getattr(item, "gpusph_active", False):
+            if config.launches_over_lists and getattr(item, "gpusph_active", False):
                 names.append(codegen.active_name(item.__name__))
                 launches[names[-1]] = (backend.make_kernel(item, kinds, namespace, over=codegen.ACTIVE_LIST),
                                        (codegen.ACTIVE_LIST, *arguments))

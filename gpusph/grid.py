@@ -124,6 +124,8 @@ class HashGrid:
         self.capacity = 0
         self.ncells = 0
         self.plan: GridPlan | None = None
+        # the particles the cell budget is planned for: a distributed rank plans the run's grid, not its own
+        self.cell_budget_n = n
 
     def _ensure_cells(self, ncells: int) -> None:
         if ncells <= self.capacity:
@@ -139,7 +141,7 @@ class HashGrid:
         """``levels`` grids, level L with cells of ``h_needed / 2^L / cells_per_h``, over the box (open axes:
         over ``bbox``); ``rows`` are the run-time parameter rows the grids' geometry is written to and
         uploaded from. Returns the levels' plans."""
-        max_cells = max(4 * self.n, 4096)
+        max_cells = max(4 * self.cell_budget_n, 4096)
         plans = [plan_grid(self.domain, h_needed / 2 ** level / self.cells_per_h, bbox[0], bbox[1], max_cells)
                  for level in range(levels)]
         self.plan = plans

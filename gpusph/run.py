@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from . import __version__
+from . import __version__, parallel
 from .errors import Terminated, UserError
 from .io.checkpoint import read_checkpoint, write_checkpoint
 from .io.diagnostics import atomic_write_text, read_diagnostic_rows, write_diagnostics, write_json
@@ -234,12 +234,23 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
         backend, device, precision = record["backend"], record["device"], record["precision"]
         snap_every = record["snap_every"] if snap_every is None else snap_every
         t_end = record["t_end"] if t_end is None else t_end
+    comm = parallel.world()
+    if comm is not None and (resume or checkpoint_every is not None):
+        raise UserError("checkpoints and --resume are not distributed yet: run them in one process")
     prepared = prepared or build_scene(scene, dim, n, settings)
+    if comm is not None:
+        from .parallel.simulation import check_parameters
+
+        check_parameters(prepared[0].parameters)
     t_end, snap_every = run_times(prepared[0], t_end, snap_every, max_steps)
     check_neighbour_number(prepared[0].particles.mass, prepared[0].parameters, prepared[1])
     arguments = dict(scene=scene, dim=dim, n=n, backend=backend, device=device, precision=precision, t_end=t_end,
                      snap_every=snap_every, settings=settings, progress=progress, max_steps=max_steps,
-                     prepared=prepared, resumed=resumed, checkpoint_every=checkpoint_every)
+                     prepared=prepared, resumed=resumed, checkpoint_every=checkpoint_every, comm=comm,
+                     wants_output=bool(out))
+    if comm is not None and comm.Get_rank() != 0:  # rank 0 writes the run's files
+        out = None
+        arguments["progress"] = False
     if not out:  # every input checked before anything is written
         return _run_scene(**arguments, out=None, directory=None)
     with RunDirectory(out) as directory:
@@ -266,20 +277,33 @@ def run_times(setup, t_end: float | None, snap_every: float | None, max_steps: i
     return t_end, snap_every
 
 
+def make_simulation(setup, backend, device, precision, comm=None) -> Simulation:
+    """The scene's simulation: in one process, or this rank's part of a distributed run (``comm``)."""
+    if comm is None:
+        return Simulation(setup.particles, setup.domain, setup.parameters, backend=backend, device=device,
+                          precision=precision)
+    from .parallel.simulation import DistributedSimulation
+
+    parallel.pick_local_gpu(device)
+    return DistributedSimulation(setup.particles, setup.domain, setup.parameters, backend=backend, device=device,
+                                 precision=precision, comm=comm)
+
+
 def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every, settings, progress, max_steps,
-               prepared, resumed, checkpoint_every, directory: RunDirectory | None) -> RunResult:
+               prepared, resumed, checkpoint_every, directory: RunDirectory | None, comm=None,
+               wants_output: bool = False) -> RunResult:
     setup, dim, n, scene_settings = prepared
     scene_settings = setup.settings or scene_settings
     started = wallclock.perf_counter()
-    sim = Simulation(setup.particles, setup.domain, setup.parameters, backend=backend, device=device,
-                     precision=precision)
+    sim = make_simulation(setup, backend, device, precision, comm)
+    ranks = 1 if comm is None else comm.Get_size()
     startup = wallclock.perf_counter() - started
     if resumed:
         sim.restore(resumed[0], resumed[1])
     elif directory:  # started: the earlier run's snapshots and checkpoint give way to this run's
         directory.clear_earlier()
     record = {"scene": scene, "dim": dim, "n": n, "backend": sim.backend.name, "device": sim.backend.device,
-              "precision": sim.backend.precision, "n_particles": sim.n, "t_end": t_end,
+              "precision": sim.backend.precision, "n_particles": sim.particle_count, "ranks": ranks, "t_end": t_end,
               "parameters": asdict(setup.parameters), "scene_settings": scene_settings, "version": __version__}
     snapshot_parameters = {"Scene": scene, "Backend": sim.backend.name, "Device": sim.backend.device,
                            "Precision": sim.backend.precision, "Gamma": setup.parameters.gamma,
@@ -306,7 +330,7 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
     output_done = [resumed[2].get("output_time", -math.inf) if resumed else -math.inf]
 
     def checkpoint() -> None:
-        if out:
+        if out and comm is None:
             write_checkpoint(out, *sim.state(), run={**record, "snapshots": snapshots,
                                                      "output_time": output_done[0]})
             write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
@@ -318,12 +342,14 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
 
     def on_output(s: Simulation) -> None:
         nonlocal comparing_s
-        if not out and setup.compare is None:
+        if not (out or wants_output) and setup.compare is None:  # the same on every rank of a distributed run
             return
         started = wallclock.perf_counter()
         output_done[0] = s.time
-        data = s.particles()
+        data = s.particles()  # a distributed run's: gathered on rank 0 (None on the others)
         fetched.update(time=s.time, data=data)
+        if data is None:
+            return
         if out:
             path = os.path.join(out, snapshot_name(len(snapshots)))
             write_particles(path, s, data, snapshot_parameters)
@@ -335,6 +361,7 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
         comparing_s += wallclock.perf_counter() - started
 
     bar = Progress(t_end, progress)  # its projection's warning also when quiet
+    bar.warned = comm is not None and comm.Get_rank() != 0  # rank 0 speaks for a distributed run
 
     stop = StopRequests(os.path.join(out, STOP_FILE) if out else None)
 
@@ -344,6 +371,8 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
         if checkpoint_every is not None and wallclock.perf_counter() - last_checkpoint[0] > checkpoint_every:
             checkpoint()
         cause = stop.requested()
+        if comm is not None and comm.allreduce(cause is not None, op=parallel.any_op()) and cause is None:
+            cause = KeyboardInterrupt()  # another rank was stopped: every rank stops at the same step
         if cause is not None:  # between two steps: the state is whole
             checkpoint()
             raise cause
@@ -377,7 +406,7 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
     current = [row for row in rows if not (sim.config.uses_gravity and sim.individual) or row["active"] == sim.n]
     summary = {
         **record, "steps": sim.step_count, "time": sim.time, "startup_s": startup, "loop_s": loop_time,
-        "particle_updates": sim.updates, "updates_per_particle": sim.updates / sim.n,
+        "particle_updates": sim.updates, "updates_per_particle": sim.updates / sim.particle_count,
         # particle updates (density and force passes) per second: particle-steps/s with the global step
         "particle_steps_per_s": sim.updates / loop_time if loop_time > 0 else None,
         "energy_error": (final.e_tot - initial.e_tot) / scale,
@@ -389,9 +418,13 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
                            f"(above {ENERGY_WARNING:g}): the time steps may be too long for the scheme (lower "
                            f"--set courant, now {setup.parameters.courant:g})"] if (
         abs(summary["energy_error"]) > ENERGY_WARNING and sim.config.cooling == "none") else []
-    if setup.compare is not None:
+    if setup.compare is not None and history:
         summary["metrics"] = history[-1][1]  # on_output ran at the final time
         summary["history"] = history
+    if comm is not None:
+        summary.update(rank=comm.Get_rank(), exchange_s=dict(sim.exchange_times), exchanges=sim.exchanges,
+                       rebalances=sim.decomposition.rebalances, halo_retries=sim.halo_retries,
+                       halo_rows=sim.n - sim.n_own, own_rows=sim.n_own)
     if out:
         write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
         write_json(os.path.join(out, MARKER), {**summary, "status": "finished"})

@@ -326,6 +326,8 @@ class ParameterRows:
 class Simulation:
     """A gas of SPH particles evolved by one backend. ``run`` advances to given times exactly."""
 
+    DISTRIBUTED = False  # one rank of an MPI run (gpusph.parallel.DistributedSimulation)
+
     def __init__(self, particles: Particles, domain: Domain, parameters: Parameters | None = None,
                  backend: str | Backend | None = None, device: str | None = None, precision: str = "f64"):
         self.parameters = parameters = replace(parameters) if parameters else Parameters()
@@ -338,6 +340,8 @@ class Simulation:
             raise UserError("no particles")
         dim = domain.dim
         self.config = parameters.kernel_config(domain)
+        if self.DISTRIBUTED:
+            self.config = replace(self.config, distributed=True)
         self.scheme = self.config.scheme  # the formulation's module
         self.host = host_binding(self.config)
         self.arrays: dict = {}  # every device array, by field name
@@ -350,7 +354,7 @@ class Simulation:
                     if getattr(parameters, name, None) is not None})
         rows.set(thermal_courant=parameters.thermal_courant_of(self.scheme),
                  alpha_min=parameters.switch_value("alpha_min"), alpha_decay=parameters.switch_value("alpha_decay"),
-                 m_sph=n_ngb * float(np.mean(particles.mass)),
+                 m_sph=n_ngb * self._mean_mass(particles),
                  eta_crit=(kernels.UNIT_BALL_VOLUME[dim] / n_ngb) ** (1.0 / dim),
                  box_x=[s if s > 0 else 1.0 for s in domain.size])
         rows.set_int(n=n, max_h_iterations=parameters.max_h_iterations)
@@ -371,7 +375,7 @@ class Simulation:
         initial = {"pos": pos, "vel": particles.vel, "vel_pred": particles.vel, "mass": particles.mass,
                    "thermal": particles.entropy, "thermal_pred": particles.entropy, "h": particles.h,
                    "ids": particles.ids, "alpha_visc": np.full(n, parameters.alpha), "balsara": np.ones(n),
-                   "alpha_cond": np.full(n, parameters.alpha_u)}
+                   "alpha_cond": np.full(n, parameters.alpha_u), **self._initial_fields()}
         for name, f in table.FIELDS.items():
             if f.size != table.PER_PARTICLE or f.role in (table.GRID, table.IMAGE):
                 continue
@@ -385,6 +389,7 @@ class Simulation:
         carried = {name: table.FIELDS[name].kind for name in table.carried(self.config)}
         self.grid = HashGrid(domain, be, self.launches, self.arrays, carried, n, parameters.cells_per_h,
                              reorder_templates(self.config) if self.individual else None)
+        self.grid.cell_budget_n = self.particle_count
         self.reduction = ReductionTree(be, self.launches, self.arrays, n, parameters.reduce_block)
         self.tree = None
         self.grid_builds = self.tree_builds = 0  # grid builds so far, and at the tree's last build
@@ -414,9 +419,7 @@ class Simulation:
         self.phase_times: dict[str, float] = {}
         self.time = 0.0
         self.step_count = 0
-        self.h_max = float(np.max(particles.h))
-        self.h_min = float(np.min(particles.h))
-        self.bbox = (pos.min(axis=0), pos.max(axis=0))
+        self.h_max, self.h_min, self.bbox = self._initial_extent(particles, pos)
         self.compute_forces()
         if self.scheme.THERMAL == "energy" or particles.internal_energy is not None:
             # the initial conditions give A (or u); energy formulations evolve u = A rho^(gamma-1)/(gamma-1),
@@ -439,6 +442,28 @@ class Simulation:
         self.initial = self._reduce(step=0, dt=0.0)
 
     # ------------------------------------------------------------------ helpers
+    def _initial_fields(self) -> dict[str, np.ndarray]:
+        """Initial values of fields beyond the particles' own (a distributed rank marks its halo copies)."""
+        return {}
+
+    def _initial_extent(self, particles: Particles, pos: np.ndarray) -> tuple:
+        """The largest and smallest h and the bounding box of the run's initial particles."""
+        return float(np.max(particles.h)), float(np.min(particles.h)), (pos.min(axis=0), pos.max(axis=0))
+
+    def _mean_mass(self, particles: Particles) -> float:
+        """The mean particle mass of the run (M_sph = N_ngb times it)."""
+        return float(np.mean(particles.mass))
+
+    def _merge(self, first: str = "reduce") -> dict:
+        """The reduction tree's result over every particle of the run (``ReductionTree.rows`` / ``merge``; a
+        distributed run merges every rank's rows here)."""
+        return self.reduction.merge(self.reduction.rows(first))
+
+    @property
+    def particle_count(self) -> int:
+        """The run's particles (a distributed rank holds some of them: ``self.n`` are the rows it computes)."""
+        return self.n
+
     @contextlib.contextmanager
     def _phase(self, name: str):
         if not self.profile:
@@ -526,7 +551,7 @@ class Simulation:
             self._launch_active("density_pass", n_active)
             self.grid.refresh_h_max()
         with self._phase("host sync"):
-            red = self.reduction.merge(self.reduction.rows("reduce_smoothing"))
+            red = self._merge("reduce_smoothing")
             self.h_loops += red["h_loops"]
             if red["not_converged"] > 0:
                 raise SimulationError(self._unconverged_cause(int(red["not_converged"])))
@@ -540,7 +565,15 @@ class Simulation:
             self.h_max = red["h_max"]
             self.rows.set(h_max=self.h_max, level_reach=red["level_reach"])
             self.rows.upload()
+        self._after_density()
         return n_active
+
+    def _before_forces(self) -> None:
+        """After the drift, before the grid (a distributed run moves particles between ranks and refreshes its
+        halo here)."""
+
+    def _after_density(self) -> None:
+        """Between the two passes (a distributed run sends its halo copies their density-pass results here)."""
 
     def force_pass(self, n_active: int | None = None) -> None:
         """Pass 2: accelerations, the thermal rate, local time steps (of the active particles)."""
@@ -569,7 +602,7 @@ class Simulation:
         return n_active
 
     def _reduce(self, step: int, dt: float, active: int | None = None) -> Diagnostics:
-        self.reduced = red = self.reduction.merge(self.reduction.rows())
+        self.reduced = red = self._merge()
         self.h_max = red["h_max"]
         self.h_min = red["h_min"]
         self.bbox = (red["x_min"], red["x_max"])
@@ -587,7 +620,8 @@ class Simulation:
             dt_next = red["dt_thermal_min"]
         diag = Diagnostics(step=step, time=self.time, dt=dt, e_kin=red["e_kin"], e_int=red["e_int"],
                            momentum=tuple(float(x) for x in red["p"]), mass=red["mass"], h_max=self.h_max,
-                           dt_next=dt_next, active=self.n if active is None else active, e_pot=red["e_pot"])
+                           dt_next=dt_next, active=self.particle_count if active is None else active,
+                           e_pot=red["e_pot"])
         self.last = diag  # before the guard: the step that stopped a run is the run record's last row
         if step > 0:
             self._guard(diag)
@@ -624,8 +658,9 @@ class Simulation:
             self.launches("kick_drift", self.n)
         if not all(self.domain.periodic[:self.domain.dim]):
             with self._phase("host sync"):
-                red = self.reduction.merge(self.reduction.rows())
+                red = self._merge()
                 self.bbox = (red["x_min"], red["x_max"])
+        self._before_forces()
         self.compute_forces()
         with self._phase("integrate"):
             self.launches("kick", self.n)
@@ -633,7 +668,7 @@ class Simulation:
                 self.launches("dissipation_switches", self.n)
         self.time += dt
         self.step_count += 1
-        self.updates += self.n
+        self.updates += self.particle_count
         with self._phase("host sync"):
             return self._reduce(self.step_count, dt)
 
@@ -677,7 +712,7 @@ class Simulation:
             self.launches("open_step", self.n)
             self._limit(self.n)
         with self._phase("host sync"):
-            self.reduced = self.reduction.merge(self.reduction.rows())
+            self.reduced = self._merge()
             self._check_bins()
         self.synchronised = False
 
@@ -704,7 +739,7 @@ class Simulation:
         keep_grid = self._grid_kept()
         if not keep_grid and not all(self.domain.periodic[:self.domain.dim]):
             with self._phase("host sync"):
-                red = self.reduction.merge(self.reduction.rows())
+                red = self._merge()
                 self.bbox = (red["x_min"], red["x_max"])
         n_active = self.compute_forces(keep_grid)
         with self._phase("integrate"):
@@ -829,7 +864,7 @@ class Simulation:
         self._build_grid(h_max)
         self.grid.refresh_h_max()
         # the levels' reach of these h (the reduction's, as after a density pass)
-        self.rows.set(h_max=h_max, level_reach=self.reduction.merge(self.reduction.rows())["level_reach"])
+        self.rows.set(h_max=h_max, level_reach=self._merge()["level_reach"])
         self.rows.upload()
         counts = be.array(table.INT, 3 * self.n)
         self.launches("neighbour_count", self.n, counts=counts)
@@ -917,7 +952,8 @@ class Simulation:
         # individual time steps: v and the thermal variable of the current time are the predicted ones (the
         # kicked ones are a half step ahead where a step is open)
         source = {"vel": "vel_pred", "thermal": "thermal_pred"} if self.individual else {}
-        out = {name: be.to_numpy(a[source.get(name, name)]).astype(np.int64 if f.kind == table.INT else np.float64)
+        out = {name: be.to_numpy(a[source.get(name, name)])[: self.n].astype(np.int64 if f.kind == table.INT
+                                                                           else np.float64)
                for name, f in table.FIELDS.items() if f.output and table.compiled(f, self.config)}
         gamma = self.parameters.gamma
         if self.scheme.THERMAL == "entropy":

@@ -222,6 +222,7 @@ def _gather_pixels(be, kernel: str, domain: Domain, pos, h, mass, rho, quantity,
     for name, values in (("pos", pos), ("h", h), ("mass", mass), ("rho", rho), ("quantity", quantity)):
         arrays[name] = be.from_numpy(table.FIELDS[name].kind, np.asarray(values, dtype=np.float64))
     arrays["grid_level"] = be.array(table.INT, n if levels > 1 else 1)
+    arrays["ids"] = be.from_numpy(table.INT, np.arange(n))  # the cells' order: the particles' as given (one build)
     arrays["column_kernel"] = be.from_numpy(table.REAL, column_kernel_table(kernel, table.COLUMN_ENTRIES))
     arrays["pixels"] = be.array(table.VEC, width * height)
     rows = ParameterRows(be, arrays)

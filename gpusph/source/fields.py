@@ -115,6 +115,8 @@ FIELDS: dict[str, Field] = {
     "active_list": Field(INT, ACTIVITY, "indices of the active particles, in particle order"),
     "active_block": Field(INT, ACTIVITY, "active particles per block, then their exclusive scan",
                           size=PER_ACTIVE_BLOCK),
+    "ghost": Field(INT, CARRIED, "a distributed run: 1 for a copy of another rank's particle (a halo particle: "
+                   "a neighbour only, never updated here), 0 for the rank's own", when="distributed"),
     "grid_level": Field(INT, CARRIED, "the level of the grid the particle was placed in at the last build",
                         when="grid_levels"),
     "cell_of": Field(INT, GRID, "the particle's cell"),

@@ -348,17 +348,21 @@ def scatter(i, cell_of, cell_start, cell_fill, order):
 
 
 @launch(images=True)
-def sort_cells(c, cell_start, cell_end, order):
-    """Counting sort, step 4: insertion-sort a cell's indices, so the new order is stable and reproducible."""
+def sort_cells(c, cell_start, cell_end, order, ids):
+    """Counting sort, step 4: insertion-sort a cell's particles by their identifiers, so the order within a cell
+    (and so the order of every neighbour sum) is a function of the particles alone, not of their history or of
+    which other particles are present: a rank of a distributed run that holds a particle's neighbours sums them
+    as the single process does (``gpusph.parallel``)."""
     start = cell_start[c]
     for k in range(start + 1, cell_end[c]):
         key = order[k]
+        key_id = ids[key]
         m = k - 1
         moving = int(1)
         while moving == 1:
             if m < start:
                 moving = 0
-            elif order[m] > key:
+            elif ids[order[m]] > key_id:
                 order[m + 1] = order[m]
                 m -= 1
             else:

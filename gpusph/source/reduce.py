@@ -14,7 +14,7 @@ FLOOR_MARGIN = 1.000001  # a particle within this factor of the energy floor cou
 
 @loop
 def reduce_block(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local, dt_thermal, status,
-                 time_bin, tick_end, grid_level, potential, partials, params, iparams, everything):
+                 time_bin, tick_end, grid_level, potential, ghost, partials, params, iparams, everything):
     """Partial sums and extrema of one block of particles. On a GPU row b takes particles b, b + T, b + 2T, ...
     (T rows in all): neighbouring threads read neighbouring particles, so the reads are coalesced; on a CPU the
     b-th run of consecutive particles, so that each thread reads whole cache lines of its own. Either way the
@@ -23,7 +23,8 @@ def reduce_block(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_
     iteration's loops are counted for the particles active at this tick, and the clock's extrema are taken: the
     deepest bin, the longest time step, the fastest drift and the ticks to the next step's end. Unless
     ``everything``, only what the force pass waits for after a density pass is taken (the h iteration's
-    status, the extrema of h); the other slots are stale."""
+    status, the extrema of h); the other slots are stale. On a rank of a distributed run only the rank's own
+    particles count (not its halo copies of other ranks' particles), and a block may hold none of them."""
     rows = iparams[I_REDUCE_ROWS]
     first = b
     stride = rows
@@ -55,8 +56,14 @@ def reduce_block(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_
     tick_gap = real(FAR)
     lower = pos[first]
     upper = pos[first]
+    if static(DISTRIBUTED):
+        lower = vec3(real(FAR), real(FAR), real(FAR))
+        upper = vec3(real(-FAR), real(-FAR), real(-FAR))
     for t in range(count):
         k = first + t * stride
+        if static(DISTRIBUTED):
+            if ghost[k] != 0:
+                continue
         h_k = h[k]
         h_max = fmax(h_max, h_k)
         h_min = fmin(h_min, h_k)
@@ -141,19 +148,19 @@ def reduce_block(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_
 
 @launch
 def reduce(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local, dt_thermal, status, time_bin,
-           tick_end, grid_level, potential, partials, params, iparams):
+           tick_end, grid_level, potential, ghost, partials, params, iparams):
     """Every slot of the reduction (``reduce_block``)."""
     reduce_block(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local, dt_thermal, status,
-                 time_bin, tick_end, grid_level, potential, partials, params, iparams, True)
+                 time_bin, tick_end, grid_level, potential, ghost, partials, params, iparams, True)
 
 
 @launch
 def reduce_smoothing(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local, dt_thermal, status,
-                     time_bin, tick_end, grid_level, potential, partials, params, iparams):
+                     time_bin, tick_end, grid_level, potential, ghost, partials, params, iparams):
     """Only what the force pass waits for after a density pass (``reduce_block``): the h iteration's status
     and the extrema of h."""
     reduce_block(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h, dt_local, dt_thermal, status,
-                 time_bin, tick_end, grid_level, potential, partials, params, iparams, False)
+                 time_bin, tick_end, grid_level, potential, ghost, partials, params, iparams, False)
 
 
 @launch

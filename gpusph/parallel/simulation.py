@@ -1,0 +1,292 @@
+"""One rank of a distributed run: its own particles, halo copies of its neighbours' particles, the exchanges.
+
+A step of rank r (the global step of ``Simulation.step``, with three exchanges added):
+
+    kick_drift      its own particles
+    redistribute    the decomposition from all-reduced inputs (``decomposition.Decomposition.update``); particles
+                    that left r's cells move to their new rank with every carried field (migration); each rank
+                    sends a copy of every particle of its own that touches another rank's cells (the halo)
+    grid            over own and halo particles, the run's grid (the same plan on every rank)
+    density         for its own particles only (``density_pass`` over the list of them)
+    halo results    the density pass's results (h, rho, f, P, c, the switches' inputs) of each halo particle,
+                    from its owner
+    force, kick     its own particles
+    reduce          every rank's rows of the reduction tree, merged in rank order (an all-gather)
+
+Each cell's particles are summed in the order of their ids (``grid_loops.sort_cells``), the grid is planned from
+all-reduced extents, the halo holds every neighbour of a rank's particles and the time step is a minimum (exact
+in any order): a rank computes each of its particles to the bit as the single process does, whatever the rank
+count. The sums of the diagnostics (energies, momentum) are merged in another order and agree to round-off.
+Transfers are staged through the host (NumPy arrays through mpi4py).
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from dataclasses import replace
+
+import numpy as np
+
+from ..errors import UserError
+from ..grid import HashGrid
+from ..reduction import ReductionTree
+from ..simulation import Parameters, Particles, Simulation
+from ..source import fields as table
+from .decomposition import Decomposition
+
+# the halo's width over the largest smoothing length after the drift: the h iteration of the next density pass
+# looks this far at most before a wider halo is needed (``_HaloTooNarrow``)
+HALO_FACTOR = 1.5
+CAPACITY_SLACK = 1.25  # rows allocated over the particles a rank holds, so that not every change reallocates
+
+
+def check_parameters(parameters: Parameters) -> None:
+    """Refuse, in one line, what a distributed run cannot do yet."""
+    if parameters.gravity != "none":
+        raise UserError("self-gravity is not distributed yet: run it in one process (without mpiexec)")
+    if parameters.time_steps != "global":
+        raise UserError("individual time steps are not distributed yet: add --set time_steps=global to run on "
+                        "several ranks")
+
+
+class _HaloTooNarrow(Exception):
+    """A smoothing length outgrew the halo in the density pass: redo it with a wider one."""
+
+
+def _select(data: dict, rows) -> dict:
+    return {name: values[rows] for name, values in data.items()}
+
+
+def _concat(parts: list[dict], names) -> dict:
+    return {name: np.concatenate([p[name] for p in parts]) for name in names}
+
+
+class DistributedSimulation(Simulation):
+    """``Simulation`` on one rank of ``comm`` (an mpi4py communicator). Every rank is given the whole initial
+    conditions and keeps its part; ``particles()`` gathers the run's particles (in id order) on rank 0 and
+    returns None on the others."""
+
+    DISTRIBUTED = True
+
+    def __init__(self, particles: Particles, domain, parameters: Parameters | None = None, backend=None,
+                 device: str | None = None, precision: str = "f64", comm=None, threshold: float = 0.05):
+        parameters = replace(parameters) if parameters else Parameters()
+        check_parameters(parameters)
+        from mpi4py import MPI
+
+        self._mpi = MPI
+        self.comm = comm
+        self.rank, self.ranks = comm.Get_rank(), comm.Get_size()
+        ids = np.asarray(particles.ids)
+        if len(np.unique(ids)) != len(ids):
+            raise UserError("a distributed run needs distinct particle ids")
+        self.n_total = len(particles)
+        self._mass_mean = float(np.mean(particles.mass))
+        pos = np.asarray(particles.pos, dtype=np.float64)
+        self._extent = (float(np.max(particles.h)), float(np.min(particles.h)), (pos.min(axis=0), pos.max(axis=0)))
+        self.decomposition = Decomposition(domain, self.ranks, threshold)
+        self.exchange_times = {"decompose": 0.0, "migrate": 0.0, "halo": 0.0, "halo results": 0.0}
+        self.exchanges = 0
+        self.halo_retries = 0
+        self._domain = domain
+
+        # every rank holds the initial conditions: the first layout needs no communication
+        self.halo_width = HALO_FACTOR * self._extent[0]
+        self.decomposition.update(lambda g: np.bincount(g.cells(pos), minlength=g.count).astype(np.float64),
+                                  *self._extent[2], self.halo_width)
+        owner = self.decomposition.owners(pos)
+        needed = self.decomposition.halo(pos)
+        by_id = np.argsort(ids, kind="stable")
+        own = by_id[owner[by_id] == self.rank]
+        self._send_ids, self._recv_ids, halo = [], [], []
+        for r in range(self.ranks):
+            if r == self.rank:
+                self._send_ids.append(ids[:0]), self._recv_ids.append(ids[:0])
+                continue
+            self._send_ids.append(ids[own[needed[own, r]]])
+            theirs = by_id[(owner[by_id] == r) & needed[by_id, self.rank]]
+            self._recv_ids.append(ids[theirs])
+            halo.append(theirs)
+        rows = np.concatenate([own, *halo]).astype(np.int64)
+        self.n_own = len(own)
+        self._ghost_initial = (np.arange(len(rows)) >= len(own)).astype(np.int64)
+        local = Particles(pos=pos[rows], vel=np.asarray(particles.vel)[rows], mass=np.asarray(particles.mass)[rows],
+                          entropy=np.asarray(particles.entropy)[rows], h=np.asarray(particles.h)[rows],
+                          ids=ids[rows], internal_energy=None if particles.internal_energy is None
+                          else np.asarray(particles.internal_energy)[rows])
+        self.capacity = len(rows)
+        self._own_before = None  # this rank's particles before the density pass (to redo it with a wider halo)
+        super().__init__(local, domain, parameters, backend=backend, device=device, precision=precision)
+
+    @property
+    def _carried(self) -> list[str]:
+        return table.carried(self.config)
+
+    @property
+    def _density_outputs(self) -> list[str]:
+        """What a halo particle needs of its owner's density pass: the fields the pass writes, h among them."""
+        return ["h"] + [name for name, f in table.FIELDS.items() if f.role == table.DENSITY
+                        and f.size == table.PER_PARTICLE and table.compiled(f, self.config)]
+
+    # ------------------------------------------------------------------ the base class's hooks
+    @property
+    def particle_count(self) -> int:
+        return self.n_total
+
+    def _initial_fields(self) -> dict[str, np.ndarray]:
+        return {"ghost": self._ghost_initial}
+
+    def _initial_extent(self, particles, pos) -> tuple:
+        return self._extent
+
+    def _mean_mass(self, particles) -> float:
+        return self._mass_mean
+
+    def _merge(self, first: str = "reduce") -> dict:
+        rows = self.reduction.rows(first)
+        return self.reduction.merge(np.vstack(self.comm.allgather(rows)))
+
+    def _list_active(self) -> int:
+        """This rank's own particles: the list the passes run over (all rows where there is no halo)."""
+        ghost = self.backend.to_numpy(self.arrays["ghost"])[: self.n]
+        own = np.flatnonzero(ghost == 0)
+        if len(own) == self.n:
+            return self.n
+        listed = np.zeros(self.capacity, dtype=np.int64)
+        listed[: len(own)] = own
+        self.backend.copy_into(self.arrays["active_list"], listed)
+        return len(own)
+
+    def _before_forces(self) -> None:
+        be, a = self.backend, self.arrays
+        host = {name: be.to_numpy(a[name])[: self.n] for name in self._carried}
+        self._redistribute(_select(host, host["ghost"] == 0))
+
+    def compute_forces(self, keep_grid: bool = False) -> int:
+        for _ in range(8):
+            try:
+                return super().compute_forces(keep_grid)
+            except _HaloTooNarrow:
+                self.halo_retries += 1
+                if self._own_before is None:  # the first pass: this rank's particles as the pass left them
+                    host = {name: self.backend.to_numpy(self.arrays[name])[: self.n] for name in self._carried}
+                    self._own_before = _select(host, host["ghost"] == 0)
+                self._redistribute(self._own_before, width=HALO_FACTOR * self.h_max)
+        raise UserError("the halo of a distributed run kept growing with the smoothing lengths")
+
+    def _after_density(self) -> None:
+        """Each halo particle's density-pass results from its owner, then each cell's largest h anew; a
+        smoothing length beyond the halo's width means a neighbour may be missing: the pass is redone."""
+        if self.h_max > self.halo_width:
+            raise _HaloTooNarrow
+        started = wallclock.perf_counter()
+        be, a = self.backend, self.arrays
+        where = self._rows_of_ids()
+        values = {name: be.to_numpy(a[name]) for name in self._density_outputs}
+        outgoing = [None if r == self.rank or len(self._send_ids[r]) == 0 else
+                    {name: values[name][where(self._send_ids[r])] for name in self._density_outputs}
+                    for r in range(self.ranks)]
+        incoming = self.comm.alltoall(outgoing)
+        for r, got in enumerate(incoming):
+            if got is not None:
+                rows = where(self._recv_ids[r])
+                for name in self._density_outputs:
+                    values[name][rows] = got[name]
+        for name in self._density_outputs:
+            be.copy_into(a[name], values[name])
+        self.grid.refresh_h_max()
+        self.exchange_times["halo results"] += wallclock.perf_counter() - started
+
+    # ------------------------------------------------------------------ the exchanges
+    def _rows_of_ids(self):
+        ids = self.backend.to_numpy(self.arrays["ids"])[: self.n]
+        sorter = np.argsort(ids, kind="stable")
+        return lambda wanted: sorter[np.searchsorted(ids, wanted, sorter=sorter)]
+
+    def _allreduce(self, values: np.ndarray, op) -> np.ndarray:
+        total = np.empty_like(values)
+        self.comm.Allreduce(np.ascontiguousarray(values), total, op=op)
+        return total
+
+    def _redistribute(self, own: dict, width: float | None = None) -> None:
+        """Migration and halo: the decomposition for this step, this rank's particles after it, and the halo
+        copies of the other ranks' particles that touch its cells; then the rows are installed."""
+        MPI, comm = self._mpi, self.comm
+        started = wallclock.perf_counter()
+        h_max = float(self._allreduce(np.array([own["h"].max() if len(own["h"]) else 0.0]), MPI.MAX)[0])
+        self.halo_width = width if width is not None else HALO_FACTOR * h_max
+        lo, hi = self.bbox
+        pos = own["pos"]
+        self.decomposition.update(
+            lambda g: self._allreduce(np.bincount(g.cells(pos), minlength=g.count).astype(np.float64), MPI.SUM),
+            lo, hi, self.halo_width)
+        owner = self.decomposition.owners(pos)
+        self.exchange_times["decompose"] += wallclock.perf_counter() - started
+
+        started = wallclock.perf_counter()
+        incoming = comm.alltoall([_select(own, owner == r) for r in range(self.ranks)])
+        own = _concat(incoming, self._carried)
+        own = _select(own, np.argsort(own["ids"], kind="stable"))
+        self.exchange_times["migrate"] += wallclock.perf_counter() - started
+
+        started = wallclock.perf_counter()
+        needed = self.decomposition.halo(own["pos"])
+        outgoing = [None] * self.ranks
+        for r in range(self.ranks):
+            if r != self.rank:
+                outgoing[r] = _select(own, needed[:, r])
+        self._send_ids = [own["ids"][:0] if r == self.rank else outgoing[r]["ids"] for r in range(self.ranks)]
+        incoming = comm.alltoall(outgoing)
+        halo = [got for r, got in enumerate(incoming) if r != self.rank]
+        self._recv_ids = [own["ids"][:0] if r == self.rank else got["ids"] for r, got in enumerate(incoming)]
+        self._own_before = own
+        self._install(own, halo)
+        self.exchange_times["halo"] += wallclock.perf_counter() - started
+        self.exchanges += 1
+
+    def _install(self, own: dict, halo: list[dict]) -> None:
+        """This rank's rows: its own particles, then the halo copies (marked), in every carried array."""
+        n_own = len(own["ids"])
+        rows = _concat([own, *halo], self._carried)
+        n = len(rows["ids"])
+        rows["ghost"] = (np.arange(n) >= n_own).astype(np.int64)
+        if n > self.capacity:
+            self._allocate(int(n * CAPACITY_SLACK) + 64)
+        be, a = self.backend, self.arrays
+        for name in self._carried:
+            values = rows[name]
+            padded = np.zeros((self.capacity, *values.shape[1:]), dtype=values.dtype)
+            padded[:n] = values
+            be.copy_into(a[name], padded)
+        self.n, self.n_own = n, n_own
+        self.grid.n = n
+        self.rows.set_int(n=n)
+        self.rows.upload()
+
+    def _allocate(self, capacity: int) -> None:
+        """Every per-particle array, the grid's and the reduction tree anew for ``capacity`` rows."""
+        be, a, config = self.backend, self.arrays, self.config
+        for name, f in table.FIELDS.items():
+            if f.size == table.PER_PARTICLE and f.role not in (table.GRID, table.IMAGE) and table.compiled(f, config):
+                a[name] = be.array(f.kind, capacity)
+        carried = {name: table.FIELDS[name].kind for name in self._carried}
+        self.grid = HashGrid(self.domain, be, self.launches, a, carried, capacity, self.parameters.cells_per_h)
+        self.grid.cell_budget_n = self.n_total
+        self.reduction = ReductionTree(be, self.launches, a, capacity, self.parameters.reduce_block)
+        self.rows.set_int(reduce_rows=self.reduction.blocks)
+        self.capacity = capacity
+
+    # ------------------------------------------------------------------ output
+    def particles(self) -> dict[str, np.ndarray] | None:
+        """The run's particles on rank 0 (in id order), None on the other ranks (a collective call)."""
+        mine = super().particles()
+        ghost = self.backend.to_numpy(self.arrays["ghost"])[: self.n]
+        gathered = self.comm.gather(_select(mine, ghost == 0), root=0)
+        if self.rank != 0:
+            return None
+        data = _concat(gathered, gathered[0].keys())
+        return _select(data, np.argsort(data["ids"], kind="stable"))
+
+    def state(self):
+        raise UserError("checkpoints of a distributed run are not written yet (run without --resume and "
+                        "--checkpoint-every, or in one process)")
