@@ -572,6 +572,22 @@ class Simulation:
         """After the drift, before the grid (a distributed run moves particles between ranks and refreshes its
         halo here)."""
 
+    def _after_kick(self) -> None:
+        """(Individual time steps) after the active particles' kicks (a distributed run refreshes its halo
+        copies from their owners here)."""
+
+    def _total(self, count: int) -> int:
+        """A count of this process's particles summed over the run (a distributed run's ranks)."""
+        return count
+
+    def _merge_wake(self) -> None:
+        """After a limiter signal: a distributed run merges the signal its halo copies received into their
+        owners' and hands the merged value back."""
+
+    def _any_woken(self, count: int) -> bool:
+        """Whether a wake-up round woke a particle (on any rank of a distributed run)."""
+        return count != self.woken
+
     def _after_density(self) -> None:
         """Between the two passes (a distributed run sends its halo copies their density-pass results here)."""
 
@@ -680,13 +696,15 @@ class Simulation:
             return
         woken = self.arrays["woken"]  # counts every particle ever woken: a round that adds none is the last
         self._launch_active("limiter_scatter", n_active)
+        self._merge_wake()
         for _ in range(MAX_WAKE_ROUNDS):
             self.launches("wake", self.n)
             count = int(self.backend.to_numpy(woken)[0])
-            if count == self.woken:
+            if not self._any_woken(count):
                 return
             self.woken = count
             self.launches("limiter_scatter", self.n)
+            self._merge_wake()
         raise SimulationError(f"the time-step limiter's wake-up did not settle in {MAX_WAKE_ROUNDS} rounds "
                               f"at t = {self.time:.6g}")
 
@@ -710,6 +728,7 @@ class Simulation:
         with self._phase("integrate"):
             self.rows.upload()
             self.launches("open_step", self.n)
+            self._after_kick()
             self._limit(self.n)
         with self._phase("host sync"):
             self.reduced = self._merge()
@@ -741,19 +760,24 @@ class Simulation:
             with self._phase("host sync"):
                 red = self._merge()
                 self.bbox = (red["x_min"], red["x_max"])
+        if not keep_grid:
+            self._before_forces()
         n_active = self.compute_forces(keep_grid)
         with self._phase("integrate"):
             if self.tick == TICKS:
                 self._launch_active("close_step", n_active)
+                self._after_kick()
                 self.synchronised = True
             else:
                 self._launch_active("close_and_open", n_active)
+                self._after_kick()
                 self._limit(n_active)
             self.time = self._clock_time(self.tick)
         self.step_count += 1
-        self.updates += n_active
+        active = self._total(n_active)
+        self.updates += active
         with self._phase("host sync"):
-            self._reduce(self.step_count, dt, active=n_active)
+            self._reduce(self.step_count, dt, active=active)
             self._check_bins()
         return self.last
 

@@ -41,13 +41,18 @@ CASES = {  # scene arguments: a shock tube across the cut, a blast whose h spans
     "sod3d": ["sod", "--dim", "3", "--n", "32", "--t-end", "0.04", "--snap-every", "0.04"],
     "sedov3d": ["sedov", "--dim", "3", "--n", "16", "--t-end", "0.01", "--snap-every", "0.01"],
     "kh2d": ["kh", "--dim", "2", "--n", "32", "--t-end", "0.2", "--snap-every", "0.2"],
+    "sedov2d": ["sedov", "--dim", "2", "--n", "48", "--t-end", "0.01", "--snap-every", "0.004"],
 }
 
 
-@pytest.mark.parametrize("case,ranks", [("sod3d", 2), ("sod3d", 4), ("sedov3d", 3), ("kh2d", 2)])
-def test_ranks_give_the_single_process_particles(tmp_path, target, case, ranks):
+@pytest.mark.parametrize("case,ranks,steps", [("sod3d", 2, "global"), ("sod3d", 4, "global"),
+                                              ("sedov3d", 3, "global"), ("kh2d", 2, "global"),
+                                              ("sedov3d", 2, "individual"), ("sedov2d", 3, "individual")])
+def test_ranks_give_the_single_process_particles(tmp_path, target, case, ranks, steps):
+    """With the global step and with individual time steps (the limiter's wake-up across ranks, the grid kept
+    over sub-steps, an output between two sub-steps)."""
     backend, device = target
-    arguments = [*CASES[case], "--backend", backend, "--set", "time_steps=global"]
+    arguments = [*CASES[case], "--backend", backend, "--set", f"time_steps={steps}"]
     single, single_out = _run(tmp_path, "single", 0, arguments, device)
     assert single.returncode == 0, single.stderr
     spread, spread_out = _run(tmp_path, f"r{ranks}", ranks, arguments, device)
@@ -78,15 +83,12 @@ def test_one_rank_is_the_single_process(tmp_path):
         assert np.array_equal(data[name], values), name
 
 
-@pytest.mark.parametrize("setting,message", [
-    ("time_steps=individual", "individual time steps are not distributed yet"),
-    ("gravity=tree", "self-gravity is not distributed yet"),
+@pytest.mark.parametrize("arguments,message", [
+    (["evrard", "--n", "16"], "self-gravity is not distributed yet"),
+    (["sod", "--dim", "1", "--n", "64", "--checkpoint-every", "1"], "checkpoints and --resume are not distributed"),
 ])
-def test_what_is_not_distributed_is_one_line(tmp_path, setting, message):
-    arguments = ["sedov", "--dim", "3", "--n", "16", "--t-end", "0.01", "--backend", "warp", "--set", setting,
-                 "--set", "softening=0.01"]
-    if setting.startswith("gravity"):
-        arguments += ["--set", "time_steps=global"]
+def test_what_is_not_distributed_is_one_line(tmp_path, arguments, message):
+    arguments = [*arguments, "--t-end", "0.01", "--backend", "warp"]
     done, out = _run(tmp_path, "bad", 2, arguments)
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()

@@ -4,8 +4,9 @@
     mpiexec -n R python docs/bench/mpi_scaling.py N BACKEND DEVICE PRECISION STEPS
 
 prints one JSON line (from rank 0): seconds per step, particle-steps/s, and per step the time of the
-decomposition, the migration, the halo copies and the halo's density results (the slowest rank's), the halo rows
-per own row, and the load imbalance.
+download, the decomposition, the migration, the halo copies, the install and the halo's density results (the
+slowest rank's; each exchange after a barrier, whose time is the "wait" for slower ranks), the halo rows per own
+row, and the load imbalance.
 """
 
 import json
@@ -34,6 +35,8 @@ def main():
         parallel.pick_local_gpu(device)
         sim = DistributedSimulation(particles, domain, Parameters(), backend=backend, device=device,
                                     precision=precision, comm=comm)
+    if comm is not None:
+        sim.measure_waits = True  # the exchanges' times without the waits for slower ranks
     sim.step(sim.last.dt_next)  # compiles what the first step compiles
     sim.backend.synchronize()
     setup_s = time.perf_counter() - started
@@ -60,7 +63,8 @@ def main():
         own = np.array([e["own"] for e in everyone])
         record.update(
             exchange_s_per_step={k: max(e["exchange"][k] for e in everyone) for k in mine},
-            exchange_fraction=max(sum(e["exchange"].values()) for e in everyone) / per_step,
+            exchange_fraction=max(sum(v for k, v in e["exchange"].items() if k != "wait") for e in everyone)
+            / per_step,
             halo_per_own=float(sum(e["halo"] for e in everyone) / own.sum()),
             imbalance=float(own.max() / own.mean() - 1), own_rows=own.tolist())
     print(json.dumps(record), flush=True)

@@ -75,6 +75,11 @@ class Backend:
         """Overwrite a device array with host values of the same length."""
         raise NotImplementedError
 
+    def host_view(self, array: Any) -> np.ndarray | None:
+        """A writable NumPy view of an array's memory where the host can reach it (the CPU), after every
+        launch so far has finished; None where it cannot (CUDA: copy with ``to_numpy`` / ``copy_into``)."""
+        return None
+
     def synchronize(self) -> None:
         pass
 

@@ -140,6 +140,12 @@ class TaichiBackend(Backend):
             array._gpusph_host_view = view
         return view
 
+    def host_view(self, array: Any) -> np.ndarray | None:
+        view = self._host_view(array)
+        if view is not None:
+            self.ti.sync()
+        return view
+
     def to_numpy(self, array: Any) -> np.ndarray:
         view = self._host_view(array)
         if view is None:

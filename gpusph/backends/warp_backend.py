@@ -94,6 +94,9 @@ class WarpBackend(Backend):
         dtype = np.int32 if kind == fields.INT else self.np_real
         return self.wp.array(np.ascontiguousarray(values, dtype=dtype), dtype=self._types[kind], device=self.wp_device)
 
+    def host_view(self, array: Any) -> np.ndarray | None:
+        return array.numpy() if array.device.is_cpu else None  # a CPU array's numpy() shares its memory
+
     def to_numpy(self, array: Any) -> np.ndarray:
         return array.numpy().copy()
 

@@ -151,6 +151,12 @@ class Decomposition:
             rank = np.minimum(np.arange(len(order)) * self.ranks // max(len(order), 1), self.ranks - 1)
         self.owner = np.empty(self.grid.count, dtype=np.int64)
         self.owner[order] = rank
+        # the ranks each cell touches (its own among them): a particle is needed wherever its cell is
+        c = np.stack(np.unravel_index(np.arange(self.grid.count), self.grid.ncell, order="F"), axis=1)
+        self.cell_needed = np.zeros((self.grid.count, self.ranks), dtype=bool)
+        rows = np.arange(self.grid.count)
+        for cells in self.grid.touching(c):
+            self.cell_needed[rows, self.owner[cells]] = True
         self.rebalances += 1
 
     def update(self, histogram_of, bbox_lo, bbox_hi, width: float) -> None:
@@ -167,9 +173,4 @@ class Decomposition:
 
     def halo(self, pos: np.ndarray) -> np.ndarray:
         """(N, R) booleans: whether each particle is needed by each rank (its own or a halo particle there)."""
-        c = self.grid.coordinates(pos)
-        needed = np.zeros((len(pos), self.ranks), dtype=bool)
-        rows = np.arange(len(pos))
-        for cells in self.grid.touching(c):
-            needed[rows, self.owner[cells]] = True
-        return needed
+        return self.cell_needed[self.grid.cells(pos)]

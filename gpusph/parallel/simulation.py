@@ -27,6 +27,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..configuration import reorder_templates
 from ..errors import UserError
 from ..grid import HashGrid
 from ..reduction import ReductionTree
@@ -44,9 +45,6 @@ def check_parameters(parameters: Parameters) -> None:
     """Refuse, in one line, what a distributed run cannot do yet."""
     if parameters.gravity != "none":
         raise UserError("self-gravity is not distributed yet: run it in one process (without mpiexec)")
-    if parameters.time_steps != "global":
-        raise UserError("individual time steps are not distributed yet: add --set time_steps=global to run on "
-                        "several ranks")
 
 
 class _HaloTooNarrow(Exception):
@@ -78,14 +76,20 @@ class DistributedSimulation(Simulation):
         self.comm = comm
         self.rank, self.ranks = comm.Get_rank(), comm.Get_size()
         ids = np.asarray(particles.ids)
-        if len(np.unique(ids)) != len(ids):
+        ordered = np.sort(ids)
+        if np.any(ordered[1:] == ordered[:-1]):
             raise UserError("a distributed run needs distinct particle ids")
         self.n_total = len(particles)
         self._mass_mean = float(np.mean(particles.mass))
         pos = np.asarray(particles.pos, dtype=np.float64)
         self._extent = (float(np.max(particles.h)), float(np.min(particles.h)), (pos.min(axis=0), pos.max(axis=0)))
         self.decomposition = Decomposition(domain, self.ranks, threshold)
-        self.exchange_times = {"decompose": 0.0, "migrate": 0.0, "halo": 0.0, "halo results": 0.0}
+        # seconds spent in each part of the exchanges (host side, where the transfers are staged)
+        self.exchange_times = {"download": 0.0, "decompose": 0.0, "migrate": 0.0, "halo": 0.0, "install": 0.0,
+                               "halo results": 0.0, "wait": 0.0}
+        # when on, a barrier before each exchange, timed as "wait" (ranks that finished their passes early): the
+        # exchanges' own times then hold no waiting for the others
+        self.measure_waits = False
         self.exchanges = 0
         self.halo_retries = 0
         self._domain = domain
@@ -115,6 +119,7 @@ class DistributedSimulation(Simulation):
                           ids=ids[rows], internal_energy=None if particles.internal_energy is None
                           else np.asarray(particles.internal_energy)[rows])
         self.capacity = len(rows)
+        self._active_rows = None  # with individual time steps: the rows active in this sub-step
         self._own_before = None  # this rank's particles before the density pass (to redo it with a wider halo)
         super().__init__(local, domain, parameters, backend=backend, device=device, precision=precision)
 
@@ -147,9 +152,13 @@ class DistributedSimulation(Simulation):
         return self.reduction.merge(np.vstack(self.comm.allgather(rows)))
 
     def _list_active(self) -> int:
-        """This rank's own particles: the list the passes run over (all rows where there is no halo)."""
+        """This rank's own particles (with individual time steps its active ones): the list the passes run over
+        (all rows where there is no halo and every particle is active)."""
         ghost = self.backend.to_numpy(self.arrays["ghost"])[: self.n]
-        own = np.flatnonzero(ghost == 0)
+        self._active_rows = None  # every row (the global step)
+        if self.individual:
+            self._active_rows = self.backend.to_numpy(self.arrays["tick_end"])[: self.n] == self.tick
+        own = np.flatnonzero(ghost == 0 if self._active_rows is None else (ghost == 0) & self._active_rows)
         if len(own) == self.n:
             return self.n
         listed = np.zeros(self.capacity, dtype=np.int64)
@@ -158,50 +167,118 @@ class DistributedSimulation(Simulation):
         return len(own)
 
     def _before_forces(self) -> None:
+        started = wallclock.perf_counter()
         be, a = self.backend, self.arrays
         host = {name: be.to_numpy(a[name])[: self.n] for name in self._carried}
-        self._redistribute(_select(host, host["ghost"] == 0))
+        own = _select(host, host["ghost"] == 0)
+        self.exchange_times["download"] += wallclock.perf_counter() - started
+        self._redistribute(own)
 
     def compute_forces(self, keep_grid: bool = False) -> int:
         for _ in range(8):
             try:
-                return super().compute_forces(keep_grid)
+                n_active = super().compute_forces(keep_grid)
+                self._own_before = None  # kept grids: a redo starts from the particles as they are then
+                return n_active
             except _HaloTooNarrow:
                 self.halo_retries += 1
-                if self._own_before is None:  # the first pass: this rank's particles as the pass left them
+                if self._own_before is None:  # this rank's particles as the pass left them
                     host = {name: self.backend.to_numpy(self.arrays[name])[: self.n] for name in self._carried}
                     self._own_before = _select(host, host["ghost"] == 0)
                 self._redistribute(self._own_before, width=HALO_FACTOR * self.h_max)
+                keep_grid = False
         raise UserError("the halo of a distributed run kept growing with the smoothing lengths")
 
     def _after_density(self) -> None:
-        """Each halo particle's density-pass results from its owner, then each cell's largest h anew; a
-        smoothing length beyond the halo's width means a neighbour may be missing: the pass is redone."""
+        """Each halo particle's density-pass results from its owner (with individual time steps, of the active
+        ones: an inactive copy predicts them as its owner does), then each cell's largest h anew; a smoothing
+        length beyond the halo's width means a neighbour may be missing: the pass is redone."""
         if self.h_max > self.halo_width:
             raise _HaloTooNarrow
+        self._refresh(self._density_outputs, "halo results", only=self._active_rows)
+        self.grid.refresh_h_max()
+
+    def _after_kick(self) -> None:
+        """(Individual time steps) every carried field of the halo copies of the particles just kicked and
+        given new bins, from their owners."""
+        self._refresh([name for name in self._carried if name != "ghost"], "halo state", only=self._active_rows)
+
+    def _total(self, count: int) -> int:
+        return int(self.comm.allreduce(count))
+
+    def _any_woken(self, count: int) -> bool:
+        return bool(self.comm.allreduce(count != self.woken, op=self._mpi.LOR))
+
+    def _merge_wake(self) -> None:
+        """The limiter's signal to a particle is the largest bin of its active neighbours, on every rank:
+        what the halo copies received goes to their owners (a maximum with their own), and the merged value
+        back to every copy (only signals travel: a zero changes nothing)."""
+        self._refresh(["wake_bin"], "limiter", reverse=True, signals=True)
+        self._refresh(["wake_bin"], "limiter", signals=True)
+
+    def _refresh(self, names: list[str], phase: str, reverse: bool = False, only: np.ndarray | None = None,
+                 signals: bool = False) -> None:
+        """The fields ``names`` of the halo copies from their owners: of every copy, of those whose row is set
+        in ``only`` (a mask over the sender's rows), or (``signals``) of those where the first field is
+        positive. ``reverse``: the copies' values to their owners, merged by a maximum. The sender picks the
+        rows and sends their places in the halo lists, which both sides hold in the same order."""
+        self._wait()
         started = wallclock.perf_counter()
         be, a = self.backend, self.arrays
-        where = self._rows_of_ids()
-        values = {name: be.to_numpy(a[name]) for name in self._density_outputs}
-        outgoing = [None if r == self.rank or len(self._send_ids[r]) == 0 else
-                    {name: values[name][where(self._send_ids[r])] for name in self._density_outputs}
-                    for r in range(self.ranks)]
-        incoming = self.comm.alltoall(outgoing)
-        for r, got in enumerate(incoming):
-            if got is not None:
-                rows = where(self._recv_ids[r])
-                for name in self._density_outputs:
-                    values[name][rows] = got[name]
-        for name in self._density_outputs:
-            be.copy_into(a[name], values[name])
-        self.grid.refresh_h_max()
-        self.exchange_times["halo results"] += wallclock.perf_counter() - started
+        send_rows, receive_rows = self._halo_rows()
+        if reverse:
+            send_rows, receive_rows = receive_rows, send_rows
+        views = {name: be.host_view(a[name]) for name in names}  # on the CPU: in place, no whole copies
+        values = {name: be.to_numpy(a[name]) if view is None else view for name, view in views.items()}
+        outgoing = [None] * self.ranks
+        for r in range(self.ranks):
+            rows = send_rows[r]
+            if r == self.rank or len(rows) == 0:
+                continue
+            places = np.arange(len(rows))
+            if only is not None:
+                places = places[only[rows]]
+            if signals:
+                places = places[values[names[0]][rows[places]] > 0]
+            if len(places):
+                outgoing[r] = (places, {name: values[name][rows[places]] for name in names})
+        changed = False
+        for r, got in enumerate(self.comm.alltoall(outgoing)):
+            if got is None:
+                continue
+            places, sent = got
+            rows = receive_rows[r][places]
+            for name in names:
+                if reverse:
+                    np.maximum.at(values[name], rows, sent[name])
+                else:
+                    values[name][rows] = sent[name]
+            changed = True
+        if changed:
+            for name in names:
+                if views[name] is None:
+                    be.copy_into(a[name], values[name])
+        self.exchange_times[phase] = self.exchange_times.get(phase, 0.0) + wallclock.perf_counter() - started
+
+    def _halo_rows(self) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """The rows of the particles this rank copies to each rank, and of the copies it holds of each rank's
+        particles, in the order of the halo lists (kept until the rows move: a grid build or new rows)."""
+        key = (self.grid_builds, self.exchanges, self.halo_retries)
+        if getattr(self, "_halo_rows_key", None) != key:
+            ids = self.backend.to_numpy(self.arrays["ids"])[: self.n]
+            sorter = np.argsort(ids, kind="stable")
+            where = lambda wanted: sorter[np.searchsorted(ids, wanted, sorter=sorter)]  # noqa: E731
+            self._halo_rows_cache = ([where(w) for w in self._send_ids], [where(w) for w in self._recv_ids])
+            self._halo_rows_key = key
+        return self._halo_rows_cache
 
     # ------------------------------------------------------------------ the exchanges
-    def _rows_of_ids(self):
-        ids = self.backend.to_numpy(self.arrays["ids"])[: self.n]
-        sorter = np.argsort(ids, kind="stable")
-        return lambda wanted: sorter[np.searchsorted(ids, wanted, sorter=sorter)]
+    def _wait(self) -> None:
+        if self.measure_waits:
+            started = wallclock.perf_counter()
+            self.backend.synchronize()
+            self.comm.Barrier()
+            self.exchange_times["wait"] += wallclock.perf_counter() - started
 
     def _allreduce(self, values: np.ndarray, op) -> np.ndarray:
         total = np.empty_like(values)
@@ -212,6 +289,7 @@ class DistributedSimulation(Simulation):
         """Migration and halo: the decomposition for this step, this rank's particles after it, and the halo
         copies of the other ranks' particles that touch its cells; then the rows are installed."""
         MPI, comm = self._mpi, self.comm
+        self._wait()
         started = wallclock.perf_counter()
         h_max = float(self._allreduce(np.array([own["h"].max() if len(own["h"]) else 0.0]), MPI.MAX)[0])
         self.halo_width = width if width is not None else HALO_FACTOR * h_max
@@ -224,9 +302,13 @@ class DistributedSimulation(Simulation):
         self.exchange_times["decompose"] += wallclock.perf_counter() - started
 
         started = wallclock.perf_counter()
-        incoming = comm.alltoall([_select(own, owner == r) for r in range(self.ranks)])
-        own = _concat(incoming, self._carried)
-        own = _select(own, np.argsort(own["ids"], kind="stable"))
+        leaving = owner != self.rank  # only the particles that change rank travel
+        outgoing = [None if r == self.rank or not np.any(owner == r) else _select(own, owner == r)
+                    for r in range(self.ranks)]
+        incoming = comm.alltoall(outgoing)
+        incoming[self.rank] = _select(own, ~leaving) if np.any(leaving) else own
+        parts = [part for part in incoming if part is not None]
+        own = parts[0] if len(parts) == 1 else _concat(parts, self._carried)  # in any order: the grid sorts
         self.exchange_times["migrate"] += wallclock.perf_counter() - started
 
         started = wallclock.perf_counter()
@@ -240,8 +322,10 @@ class DistributedSimulation(Simulation):
         halo = [got for r, got in enumerate(incoming) if r != self.rank]
         self._recv_ids = [own["ids"][:0] if r == self.rank else got["ids"] for r, got in enumerate(incoming)]
         self._own_before = own
-        self._install(own, halo)
         self.exchange_times["halo"] += wallclock.perf_counter() - started
+        started = wallclock.perf_counter()
+        self._install(own, halo)
+        self.exchange_times["install"] += wallclock.perf_counter() - started
         self.exchanges += 1
 
     def _install(self, own: dict, halo: list[dict]) -> None:
@@ -270,7 +354,8 @@ class DistributedSimulation(Simulation):
             if f.size == table.PER_PARTICLE and f.role not in (table.GRID, table.IMAGE) and table.compiled(f, config):
                 a[name] = be.array(f.kind, capacity)
         carried = {name: table.FIELDS[name].kind for name in self._carried}
-        self.grid = HashGrid(self.domain, be, self.launches, a, carried, capacity, self.parameters.cells_per_h)
+        self.grid = HashGrid(self.domain, be, self.launches, a, carried, capacity, self.parameters.cells_per_h,
+                             reorder_templates(config) if self.individual else None)
         self.grid.cell_budget_n = self.n_total
         self.reduction = ReductionTree(be, self.launches, a, capacity, self.parameters.reduce_block)
         self.rows.set_int(reduce_rows=self.reduction.blocks)
