@@ -42,15 +42,18 @@ CASES = {  # scene arguments: a shock tube across the cut, a blast whose h spans
     "sedov3d": ["sedov", "--dim", "3", "--n", "16", "--t-end", "0.01", "--snap-every", "0.01"],
     "kh2d": ["kh", "--dim", "2", "--n", "32", "--t-end", "0.2", "--snap-every", "0.2"],
     "sedov2d": ["sedov", "--dim", "2", "--n", "48", "--t-end", "0.01", "--snap-every", "0.004"],
+    "evrard": ["evrard", "--n", "16", "--t-end", "0.2", "--snap-every", "0.1"],
 }
 
 
 @pytest.mark.parametrize("case,ranks,steps", [("sod3d", 2, "global"), ("sod3d", 4, "global"),
                                               ("sedov3d", 3, "global"), ("kh2d", 2, "global"),
-                                              ("sedov3d", 2, "individual"), ("sedov2d", 3, "individual")])
+                                              ("sedov3d", 2, "individual"), ("sedov2d", 3, "individual"),
+                                              ("evrard", 2, "individual")])
 def test_ranks_give_the_single_process_particles(tmp_path, target, case, ranks, steps):
     """With the global step and with individual time steps (the limiter's wake-up across ranks, the grid kept
-    over sub-steps, an output between two sub-steps)."""
+    over sub-steps, an output between two sub-steps), and with self-gravity (the Evrard collapse: the tree of
+    every rank's particles on each rank, the potential too)."""
     backend, device = target
     arguments = [*CASES[case], "--backend", backend, "--set", f"time_steps={steps}"]
     single, single_out = _run(tmp_path, "single", 0, arguments, device)
@@ -84,7 +87,7 @@ def test_one_rank_is_the_single_process(tmp_path):
 
 
 @pytest.mark.parametrize("arguments,message", [
-    (["evrard", "--n", "16"], "self-gravity is not distributed yet"),
+    (["evrard", "--n", "16", "--set", "gravity=direct"], "direct-summation gravity is not distributed"),
     (["sod", "--dim", "1", "--n", "64", "--checkpoint-every", "1"], "checkpoints and --resume are not distributed"),
 ])
 def test_what_is_not_distributed_is_one_line(tmp_path, arguments, message):

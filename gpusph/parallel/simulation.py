@@ -27,7 +27,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..configuration import reorder_templates
+from ..configuration import Launches, reorder_templates
+from ..gravity import GravityTree
 from ..errors import UserError
 from ..grid import HashGrid
 from ..reduction import ReductionTree
@@ -43,8 +44,8 @@ CAPACITY_SLACK = 1.25  # rows allocated over the particles a rank holds, so that
 
 def check_parameters(parameters: Parameters) -> None:
     """Refuse, in one line, what a distributed run cannot do yet."""
-    if parameters.gravity != "none":
-        raise UserError("self-gravity is not distributed yet: run it in one process (without mpiexec)")
+    if parameters.gravity == "direct":
+        raise UserError("direct-summation gravity is not distributed: use --set gravity=tree (or one process)")
 
 
 class _HaloTooNarrow(Exception):
@@ -271,6 +272,55 @@ class DistributedSimulation(Simulation):
             self._halo_rows_cache = ([where(w) for w in self._send_ids], [where(w) for w in self._recv_ids])
             self._halo_rows_key = key
         return self._halo_rows_cache
+
+    # ------------------------------------------------------------------ self-gravity
+    def gravity_pass(self, n_active: int | None = None) -> None:
+        """The tree of every rank's particles, built on every rank from their gathered positions and masses in
+        the single process's order (by cell of the run's grid, then id), so that each rank's tree is the single
+        process's: rebuilt where the grid was, its moments refreshed where it was kept. Then the walk for this
+        rank's own (active) particles, each excluding itself."""
+        with self._phase("gravity"):
+            be, a = self.backend, self.arrays
+            own = np.flatnonzero(be.to_numpy(a["ghost"])[: self.n] == 0)
+            cell_end = be.to_numpy(a["cell_end"])[: self.grid.ncells]
+            mine = {"cell": np.searchsorted(cell_end, own, side="right"), "ids": be.to_numpy(a["ids"])[own],
+                    "pos": be.to_numpy(a["pos"])[own], "mass": be.to_numpy(a["mass"])[own],
+                    "rank": np.full(len(own), self.rank), "row": own}
+            everyone = _concat(self.comm.allgather(mine), mine.keys())
+            order = np.lexsort((everyone["ids"], everyone["cell"]))
+            full = _select(everyone, order)
+            n = self.n_total
+            if getattr(self, "_tree_arrays", None) is None:
+                self._tree_arrays = {"params": a["params"], "iparams": a["iparams"],
+                                     "pos": be.array(table.VEC, n), "mass": be.array(table.REAL, n)}
+                self._full_tree = GravityTree(be, Launches(self.launches.kernels, self._tree_arrays),
+                                              self._tree_arrays, self.rows, n, self.domain.dim,
+                                              self.parameters.tree_leaf)
+                self._tree_local_order = be.array(table.INT, n)
+            t = self._tree_arrays
+            be.copy_into(t["pos"], full["pos"])
+            be.copy_into(t["mass"], full["mass"])
+            self.rows.set_int(n=n)  # the tree's kernels count the run's particles
+            self.rows.upload(ints_only=True)
+            if self.tree_builds == self.grid_builds:
+                self._full_tree.refresh()
+            else:
+                self._full_tree.build(self.bbox)
+                self.tree_builds = self.grid_builds
+            self.rows.set_int(n=self.n)
+            self.rows.upload(ints_only=True)
+            # each tree place's particle as a row of this rank (-1: another rank's), for the walk's self-exclusion
+            slot = be.to_numpy(t["tree_order"])[:n]
+            local = np.where(full["rank"] == self.rank, full["row"], -1)
+            be.copy_into(self._tree_local_order, local[slot])
+            tree = {name: t[name] for name in self.launches.kernels["gravity_pass"][1] if name in t
+                    and table.FIELDS[name].role == table.TREE}
+            tree["tree_order"] = self._tree_local_order
+            count = self.n if n_active is None else n_active
+            if count == self.n:
+                self.launches("gravity_pass", self.n, **tree)
+            elif count > 0:
+                self.launches.active("gravity_pass", count, **tree)
 
     # ------------------------------------------------------------------ the exchanges
     def _wait(self) -> None:
