@@ -17,7 +17,7 @@ from .errors import Terminated, UserError
 from .io.checkpoint import read_checkpoint, write_checkpoint
 from .io.diagnostics import atomic_write_text, read_diagnostic_rows, write_diagnostics, write_json
 from .io.rundir import MARKER, STOP_FILE, RunDirectory
-from .io.snapshot import STANDARD_DATASETS, snapshot_name, write_snapshot
+from .io.snapshot import STANDARD_DATASETS, multi_file_name, snapshot_name, write_snapshot
 from .scenes import SCENES
 from .scenes.base import parse_settings
 from .simulation import Parameters, Simulation, check_neighbour_number
@@ -32,9 +32,10 @@ PROJECTION_AFTER = 10.0
 PROJECTION_WARNING = 3600.0
 
 
-def write_particles(path: str, sim: Simulation, data: dict, parameters: dict) -> None:
+def write_particles(path: str, sim: Simulation, data: dict, parameters: dict, files=None) -> None:
     """The snapshot of ``data`` (``sim.particles()`` at ``sim.time``): every field with a snapshot name
-    (``fields.snapshot_names``), floats in the run's precision."""
+    (``fields.snapshot_names``), floats in the run's precision; ``files``: (files, particles in all) where
+    ``data`` is one rank's file of a multi-file snapshot."""
     d = sim.domain
     datasets = {name: data[key] if name == "ParticleIDs" else data[key].astype(sim.backend.np_real)
                 for key, name in snapshot_names(sim.config).items()}
@@ -56,7 +57,7 @@ def write_particles(path: str, sim: Simulation, data: dict, parameters: dict) ->
                   "UnitLength_in_cm": 1.0, "UnitMass_in_g": 1.0, "UnitVelocity_in_cm_per_s": 1.0}
     write_snapshot(path, time=sim.time, box_size=tuple(float(s) for s in d.size), dim=d.dim, datasets=datasets,
                    extra_datasets=extra, attributes=attributes, parameters=parameters, gamma=sim.parameters.gamma,
-                   convention=sim.parameters.snapshot_format)
+                   convention=sim.parameters.snapshot_format, files=files)
 
 
 @dataclass
@@ -247,8 +248,8 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
     arguments = dict(scene=scene, dim=dim, n=n, backend=backend, device=device, precision=precision, t_end=t_end,
                      snap_every=snap_every, settings=settings, progress=progress, max_steps=max_steps,
                      prepared=prepared, resumed=resumed, checkpoint_every=checkpoint_every, comm=comm,
-                     wants_output=bool(out))
-    if comm is not None and comm.Get_rank() != 0:  # rank 0 writes the run's files
+                     wants_output=bool(out), shared_out=out)
+    if comm is not None and comm.Get_rank() != 0:  # rank 0 writes the run's files (each a multi-file part)
         out = None
         arguments["progress"] = False
     if not out:  # every input checked before anything is written
@@ -291,7 +292,7 @@ def make_simulation(setup, backend, device, precision, comm=None) -> Simulation:
 
 def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every, settings, progress, max_steps,
                prepared, resumed, checkpoint_every, directory: RunDirectory | None, comm=None,
-               wants_output: bool = False) -> RunResult:
+               wants_output: bool = False, shared_out: str | None = None) -> RunResult:
     setup, dim, n, scene_settings = prepared
     scene_settings = setup.settings or scene_settings
     started = wallclock.perf_counter()
@@ -346,6 +347,15 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
             return
         started = wallclock.perf_counter()
         output_done[0] = s.time
+        if comm is not None and s.particle_count > setup.parameters.snapshot_gather:
+            # too many to gather: every rank writes its own particles, one file of GADGET's multi-file layout
+            fetched.update(time=s.time, data=None)
+            if shared_out:
+                index = len(snapshots)
+                write_particles(os.path.join(shared_out, multi_file_name(index, comm.Get_rank())), s,
+                                s.particles(gather=False), snapshot_parameters, files=(ranks, s.particle_count))
+                snapshots.append(multi_file_name(index, 0))  # the set's first file, which yt loads
+            return
         data = s.particles()  # a distributed run's: gathered on rank 0 (None on the others)
         fetched.update(time=s.time, data=data)
         if data is None:

@@ -139,6 +139,9 @@ class Parameters:
     # the snapshots' header: gadget (GADGET's, which yt's GADGET frontend and pynbody read) or swift (SWIFT's,
     # which swiftsimio reads: gpusph.io.snapshot); both carry SWIFT's unit metadata
     snapshot_format: str = _bounded("gadget", choices=SNAPSHOT_CONVENTIONS)
+    # a distributed run gathers a snapshot of at most this many particles on rank 0 into one file; a larger one
+    # is GADGET's multi-file snapshot, a file per rank (and is not compared with the scene's reference)
+    snapshot_gather: int = _bounded(2 ** 26, low=1)
 
     def check(self) -> None:
         for f in fields(self):

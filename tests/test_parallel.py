@@ -106,3 +106,34 @@ def test_one_process_does_not_import_mpi():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().splitlines()[-1] == "False"
+
+
+def test_large_snapshots_are_gadget_multi_file(tmp_path):
+    """Beyond ``snapshot_gather`` particles each rank writes its own file of GADGET's multi-file snapshot: the
+    headers count the set, the files hold every particle once, as the gathered snapshot does, and yt reads
+    the set from its first file as one dataset."""
+    arguments = [*CASES["sod3d"], "--backend", "warp", "--set", "time_steps=global"]
+    gathered, gathered_out = _run(tmp_path, "gathered", 2, arguments)
+    split, split_out = _run(tmp_path, "split", 2, [*arguments, "--set", "snapshot_gather=1000"])
+    assert gathered.returncode == 0 and split.returncode == 0, split.stderr
+    assert json.loads(split.stdout)["snapshots"][-1] == "snapshot_0001.0.hdf5"
+    reference, _ = _snapshot(gathered_out)
+    parts = []
+    for k in range(2):
+        with h5py.File(split_out / f"snapshot_0001.{k}.hdf5") as f:
+            header = f["Header"].attrs
+            assert header["NumFilesPerSnapshot"] == 2
+            assert header["NumPart_Total"][0] == len(reference["ParticleIDs"])
+            assert header["NumPart_ThisFile"][0] == len(f["PartType0/ParticleIDs"]) > 0
+            parts.append({name: f["PartType0"][name][:] for name in f["PartType0"]})
+    merged = {name: np.concatenate([p[name] for p in parts]) for name in parts[0]}
+    order = np.argsort(merged["ParticleIDs"])
+    for name, values in reference.items():
+        assert np.array_equal(merged[name][order], values), name
+    yt = pytest.importorskip("yt")
+    from gpusph.io.snapshot import yt_load
+
+    yt.set_log_level(50)
+    ds = yt_load(split_out / "snapshot_0001.0.hdf5")
+    ids = ds.all_data()["PartType0", "ParticleIDs"]
+    assert np.array_equal(np.sort(np.asarray(ids).astype(np.int64)), np.sort(reference["ParticleIDs"].astype(np.int64)))

@@ -84,7 +84,13 @@ def snapshot_name(index):
     return "snapshot_%04d.hdf5" % index
 
 
-SNAPSHOT_NAME = re.compile(r"snapshot_\d{4,}\.hdf5")  # every name snapshot_name gives
+def multi_file_name(index, part):
+    """File ``part`` of a multi-file snapshot number ``index``, as GADGET names them: ``snapshot_%04d.%d.hdf5``
+    (yt loads the set from part 0)."""
+    return "snapshot_%04d.%d.hdf5" % (index, part)
+
+
+SNAPSHOT_NAME = re.compile(r"snapshot_\d{4,}(\.\d+)?\.hdf5")  # every name snapshot_name and multi_file_name give
 
 
 def _float_array(name, value, ndim, n):
@@ -109,7 +115,7 @@ def _ids_array(ids, n):
     return arr.astype(np.uint64)
 
 
-def _header(time, box_size, dim, n, double):
+def _header(time, box_size, dim, n, double, files=None):
     box = np.asarray(box_size, dtype=np.float64)
     if box.shape != (3,):
         raise ValueError(f"box_size must have 3 entries, got shape {box.shape}")
@@ -117,17 +123,20 @@ def _header(time, box_size, dim, n, double):
         raise ValueError(f"dim must be 1, 2 or 3, got {dim}")
     npart = np.zeros(6, dtype=np.uint64)
     npart[0] = n
+    count, total = files or (1, n)
+    npart_total = np.zeros(6, dtype=np.uint64)
+    npart_total[0] = total
     zero = np.int32(0)
     return {
         "NumPart_ThisFile": npart.astype(np.uint32),
-        "NumPart_Total": npart,
+        "NumPart_Total": npart_total,
         "NumPart_Total_HighWord": np.zeros(6, dtype=np.uint32),
         "MassTable": np.zeros(6, dtype=np.float64),
         "Time": np.float64(time),
         "Redshift": np.float64(0.0),
         "BoxSize": np.float64(box.max()),
         "BoxSizeVector": box,
-        "NumFilesPerSnapshot": np.int32(1),
+        "NumFilesPerSnapshot": np.int32(count),
         "Dimension": np.int32(dim),
         "Flag_Sfr": zero,
         "Flag_Cooling": zero,
@@ -155,7 +164,7 @@ def _check_parameter(key, value, header):
 
 
 def write_snapshot(path, *, time, box_size, dim, datasets, extra_datasets=None, attributes=None, parameters=None,
-                   gamma=5.0 / 3.0, convention="gadget"):
+                   gamma=5.0 / 3.0, convention="gadget", files=None):
     """Write one gas-particle snapshot atomically to ``path``.
 
     ``datasets`` maps GADGET dataset names to arrays: every name of ``STANDARD_DATASETS`` (Coordinates and
@@ -164,6 +173,8 @@ def write_snapshot(path, *, time, box_size, dim, datasets, extra_datasets=None, 
     ``/PartType0`` as well, ``attributes`` are extra ``/Header`` attributes and ``parameters`` become
     attributes of a ``/Parameters`` group (values str/int/float/bool). ``gamma`` gives the entropy's units;
     ``convention`` is gadget (the default) or swift (the header as SWIFT writes it: see the module's text).
+    ``files`` = (files of the snapshot, particles in all of them): this file is one of GADGET's multi-file
+    snapshot (``multi_file_name``), which the readers (yt) take as one dataset.
     """
     if convention not in CONVENTIONS:
         raise ValueError(f"convention must be one of {CONVENTIONS}, got {convention!r}")
@@ -186,7 +197,7 @@ def write_snapshot(path, *, time, box_size, dim, datasets, extra_datasets=None, 
             raise ValueError(f"extra dataset {name!r} must have length {n} along axis 0")
         written[name] = arr
 
-    header = _header(time, box_size, dim, n, written["Coordinates"].dtype == np.float64)
+    header = _header(time, box_size, dim, n, written["Coordinates"].dtype == np.float64, files)
     if convention == "swift":
         header["BoxSize"] = np.asarray(box_size, dtype=np.float64)
         header["Scale-factor"] = np.float64(1.0)

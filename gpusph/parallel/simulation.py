@@ -412,11 +412,15 @@ class DistributedSimulation(Simulation):
         self.capacity = capacity
 
     # ------------------------------------------------------------------ output
-    def particles(self) -> dict[str, np.ndarray] | None:
-        """The run's particles on rank 0 (in id order), None on the other ranks (a collective call)."""
+    def particles(self, gather: bool = True) -> dict[str, np.ndarray] | None:
+        """The run's particles on rank 0 (in id order), None on the other ranks (a collective call); without
+        ``gather``, this rank's own particles (in id order) on every rank."""
         mine = super().particles()
         ghost = self.backend.to_numpy(self.arrays["ghost"])[: self.n]
-        gathered = self.comm.gather(_select(mine, ghost == 0), root=0)
+        mine = _select(mine, ghost == 0)
+        if not gather:
+            return _select(mine, np.argsort(mine["ids"], kind="stable"))
+        gathered = self.comm.gather(mine, root=0)
         if self.rank != 0:
             return None
         data = _concat(gathered, gathered[0].keys())
