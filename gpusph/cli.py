@@ -345,7 +345,8 @@ def _stress(args) -> int:
 
 def _print_summary(summary: dict) -> None:
     print(f"{summary['scene']} {summary['dim']}D: {summary['n_particles']} particles, {summary['steps']} steps to "
-          f"t = {summary['time']:.6g} on {summary['backend']}/{summary['device']}/{summary['precision']}")
+          f"t = {summary['time']:.6g} on {summary['backend']}/{summary['device']}/{summary['precision']}"
+          + (f", {summary['ranks']} ranks" if summary.get("ranks", 1) > 1 else ""))
     print(f"  wall time {summary['loop_s']:.2f} s (+{summary['startup_s']:.2f} s start-up and compilation), "
           f"{summary['updates_per_particle']:.1f} updates per particle ({summary['parameters']['time_steps']} "
           f"time steps), {summary['particle_steps_per_s']:.3g} particle updates/s")
