@@ -142,6 +142,9 @@ class Decomposition:
     def cut(self, histogram: np.ndarray) -> None:
         """Cells in Morton order, cut into runs of equal weight: a cell goes to the rank its weight's midpoint
         falls in."""
+        self._set_owner(self._cut_of(histogram))
+
+    def _cut_of(self, histogram: np.ndarray) -> np.ndarray:
         order = self.grid.morton_order()
         weight = histogram[order].astype(np.float64)
         total = weight.sum()
@@ -149,8 +152,12 @@ class Decomposition:
         rank = np.minimum((midpoint * self.ranks / max(total, 1e-300)).astype(np.int64), self.ranks - 1)
         if total == 0:
             rank = np.minimum(np.arange(len(order)) * self.ranks // max(len(order), 1), self.ranks - 1)
-        self.owner = np.empty(self.grid.count, dtype=np.int64)
-        self.owner[order] = rank
+        owner = np.empty(self.grid.count, dtype=np.int64)
+        owner[order] = rank
+        return owner
+
+    def _set_owner(self, owner: np.ndarray) -> None:
+        self.owner = owner
         # the ranks each cell touches (its own among them): a particle is needed wherever its cell is
         c = np.stack(np.unravel_index(np.arange(self.grid.count), self.grid.ncell, order="F"), axis=1)
         self.cell_needed = np.zeros((self.grid.count, self.ranks), dtype=bool)
@@ -165,8 +172,17 @@ class Decomposition:
         if self.needs_grid(bbox_lo, bbox_hi, width):
             self.plan(bbox_lo, bbox_hi, width)
         histogram = histogram_of(self.grid)
-        if self.owner is None or self.imbalance(histogram) > self.threshold:
+        if self.owner is None:
             self.cut(histogram)
+        elif self.imbalance(histogram) > self.threshold:
+            # a new cut only where it balances clearly better: few particles per coarse cell (a small run) may
+            # not allow the threshold at all, and a cut that gains nothing would only move particles
+            current = self.imbalance(histogram)
+            owner, self.owner = self.owner, self._cut_of(histogram)
+            better = self.imbalance(histogram)
+            self.owner = owner
+            if better < current - 0.5 * self.threshold:
+                self.cut(histogram)
 
     def owners(self, pos: np.ndarray) -> np.ndarray:
         return self.owner[self.grid.cells(pos)]
