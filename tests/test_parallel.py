@@ -86,17 +86,19 @@ def test_one_rank_is_the_single_process(tmp_path):
         assert np.array_equal(data[name], values), name
 
 
-@pytest.mark.parametrize("arguments,message", [
-    (["evrard", "--n", "16", "--set", "gravity=direct"], "direct-summation gravity is not distributed"),
-    (["sod", "--dim", "1", "--n", "64", "--checkpoint-every", "1"], "checkpoints and --resume are not distributed"),
+@pytest.mark.parametrize("arguments,message,ranks", [
+    (["evrard", "--n", "16", "--set", "gravity=direct"], "direct-summation gravity is not distributed", 2),
+    (["sod", "--dim", "1", "--n", "64", "--checkpoint-every", "1"], "checkpoints and --resume are not distributed", 2),
+    (["sod", "--dim", "1", "--n", "16"], "would hold none", 4),
 ])
-def test_what_is_not_distributed_is_one_line(tmp_path, arguments, message):
+def test_what_is_not_distributed_is_one_line(tmp_path, arguments, message, ranks):
     arguments = [*arguments, "--t-end", "0.01", "--backend", "warp"]
-    done, out = _run(tmp_path, "bad", 2, arguments)
+    done, out = _run(tmp_path, "bad", ranks, arguments)
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
+    lines = [line for line in lines if "CUDA" not in line]  # Warp's own note where there is no GPU
     assert len(lines) == 1 and message in lines[0], done.stderr  # one line, from rank 0 alone
-    assert not out.exists()
+    assert not out.exists() or not any(out.iterdir())  # nothing written
 
 
 def test_one_process_does_not_import_mpi():

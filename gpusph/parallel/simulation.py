@@ -100,6 +100,10 @@ class DistributedSimulation(Simulation):
         self.decomposition.update(lambda g: np.bincount(g.cells(pos), minlength=g.count).astype(np.float64),
                                   *self._extent[2], self.halo_width)
         owner = self.decomposition.owners(pos)
+        counts = np.bincount(owner, minlength=self.ranks)
+        if np.any(counts == 0):  # every rank sees the same cut: each refuses alike
+            raise UserError(f"{self.ranks} ranks for {self.n_total} particles: rank {int(np.argmin(counts))} "
+                            "would hold none (use fewer ranks or more particles)")
         needed = self.decomposition.halo(pos)
         by_id = np.argsort(ids, kind="stable")
         own = by_id[owner[by_id] == self.rank]
