@@ -13,6 +13,11 @@ A step of rank r (the global step of ``Simulation.step``, with three exchanges a
     force, kick     its own particles
     reduce          every rank's rows of the reduction tree, merged in rank order (an all-gather)
 
+With individual time steps the redistribution comes with each grid build; every row is drifted, the active halo
+copies get their owners' density results and, after the kicks, their state, and the limiter's wake-up signals
+are merged over ranks each round. With the gravity tree every rank builds the single process's tree from every
+rank's particles (``gravity_pass``).
+
 Each cell's particles are summed in the order of their ids (``grid_loops.sort_cells``), the grid is planned from
 all-reduced extents, the halo holds every neighbour of a rank's particles and the time step is a minimum (exact
 in any order): a rank computes each of its particles to the bit as the single process does, whatever the rank
@@ -28,8 +33,8 @@ from dataclasses import replace
 import numpy as np
 
 from ..configuration import Launches, reorder_templates
-from ..gravity import GravityTree
 from ..errors import UserError
+from ..gravity import GravityTree
 from ..grid import HashGrid
 from ..reduction import ReductionTree
 from ..simulation import Parameters, Particles, Simulation
