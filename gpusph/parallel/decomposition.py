@@ -2,7 +2,8 @@
 
 The box is cut into coarse cells of edge at least the halo width w (at least the largest smoothing length any
 particle can reach in the next step). Each cell belongs to one rank: the cells in Morton (Z-curve) order are cut
-into R runs of equal weight (particles per cell), so a rank's domain is compact and its boundary short. A
+into R runs of equal weight (the load of the cell's particles, which the caller gives: their count, or their
+updates per synchronisation interval), so a rank's domain is compact and its boundary short. A
 particle is a halo particle of rank r when its coarse cell touches (shares a face, edge or corner with, across
 periodic boundaries too) a cell of r: every pair closer than w then has both particles on the rank that owns
 either, so each rank finds every neighbour of its own particles, r_ij < max(h_i, h_j) included, exactly as the

@@ -354,8 +354,12 @@ class DistributedSimulation(Simulation):
         self.halo_width = width if width is not None else HALO_FACTOR * h_max
         lo, hi = self.bbox
         pos = own["pos"]
+        # the load a particle brings: its updates per synchronisation interval, 2^bin with individual time
+        # steps (a blast's centre is updated far more often than the gas ahead of it), one with the global step
+        weight = np.ldexp(1.0, own["time_bin"]) if self.individual else None
         self.decomposition.update(
-            lambda g: self._allreduce(np.bincount(g.cells(pos), minlength=g.count).astype(np.float64), MPI.SUM),
+            lambda g: self._allreduce(np.bincount(g.cells(pos), weights=weight, minlength=g.count)
+                                      .astype(np.float64), MPI.SUM),
             lo, hi, self.halo_width)
         owner = self.decomposition.owners(pos)
         self.exchange_times["decompose"] += wallclock.perf_counter() - started
