@@ -248,7 +248,7 @@ def run_scene(scene: str, dim: int | None = None, n: int | None = None, backend:
     arguments = dict(scene=scene, dim=dim, n=n, backend=backend, device=device, precision=precision, t_end=t_end,
                      snap_every=snap_every, settings=settings, progress=progress, max_steps=max_steps,
                      prepared=prepared, resumed=resumed, checkpoint_every=checkpoint_every, comm=comm,
-                     wants_output=bool(out), shared_out=out)
+                     shared_out=out)
     if comm is not None and comm.Get_rank() != 0:  # rank 0 writes the run's files (each a multi-file part)
         out = None
         arguments["progress"] = False
@@ -292,7 +292,7 @@ def make_simulation(setup, backend, device, precision, comm=None) -> Simulation:
 
 def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every, settings, progress, max_steps,
                prepared, resumed, checkpoint_every, directory: RunDirectory | None, comm=None,
-               wants_output: bool = False, shared_out: str | None = None) -> RunResult:
+               shared_out: str | None = None) -> RunResult:
     setup, dim, n, scene_settings = prepared
     scene_settings = setup.settings or scene_settings
     started = wallclock.perf_counter()
@@ -343,7 +343,7 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
 
     def on_output(s: Simulation) -> None:
         nonlocal comparing_s
-        if not (out or wants_output) and setup.compare is None:  # the same on every rank of a distributed run
+        if not shared_out and setup.compare is None:  # the same on every rank of a distributed run
             return
         started = wallclock.perf_counter()
         output_done[0] = s.time

@@ -379,9 +379,8 @@ class Simulation:
                    "thermal": particles.entropy, "thermal_pred": particles.entropy, "h": particles.h,
                    "ids": particles.ids, "alpha_visc": np.full(n, parameters.alpha), "balsara": np.ones(n),
                    "alpha_cond": np.full(n, parameters.alpha_u), **self._initial_fields()}
-        for name, f in table.FIELDS.items():
-            if f.size != table.PER_PARTICLE or f.role in (table.GRID, table.IMAGE):
-                continue
+        for name in table.run_arrays():
+            f = table.FIELDS[name]
             used = table.compiled(f, self.config)
             if name in initial and used:
                 self.arrays[name] = be.from_numpy(f.kind, initial[name])

@@ -38,19 +38,19 @@ def world():
 RANK_VARIABLES = ("PMI_RANK", "OMPI_COMM_WORLD_RANK", "PMIX_RANK")
 
 
+def _first_set(names) -> int:
+    """The first of these launcher variables that is set (0 where none is)."""
+    return next((int(os.environ[name]) for name in names if name in os.environ), 0)
+
+
 def launcher_rank() -> int:
     """This process's rank as its MPI launcher gave it (0 outside MPI), without starting MPI."""
-    for name in RANK_VARIABLES:
-        if name in os.environ:
-            return int(os.environ[name])
-    return 0
+    return _first_set(RANK_VARIABLES)
 
 
 def local_rank() -> int:
-    for name in LOCAL_RANK_VARIABLES:
-        if name in os.environ:
-            return int(os.environ[name])
-    return 0
+    """This process's rank among the ranks of its node."""
+    return _first_set(LOCAL_RANK_VARIABLES)
 
 
 def pick_local_gpu(device: str | None) -> None:

@@ -124,28 +124,22 @@ class Decomposition:
                 return False
         return True
 
-    def needs_grid(self, bbox_lo, bbox_hi, width: float) -> bool:
-        return not self.fits(bbox_lo, bbox_hi, width)
-
     def plan(self, bbox_lo, bbox_hi, width: float) -> None:
         self.grid = plan_coarse(self.domain, bbox_lo, bbox_hi, CELL_SLACK * width)
         self.owner = None
 
-    def loads(self, histogram: np.ndarray) -> np.ndarray:
-        return np.bincount(self.owner, weights=histogram, minlength=self.ranks)
-
-    def imbalance(self, histogram: np.ndarray) -> float:
-        """The most loaded rank's load over the mean, less 1."""
-        loads = self.loads(histogram)
+    def imbalance(self, histogram: np.ndarray, owner: np.ndarray | None = None) -> float:
+        """The most loaded rank's load over the mean, less 1 (under the cut ``owner``, else the current one)."""
+        loads = np.bincount(self.owner if owner is None else owner, weights=histogram, minlength=self.ranks)
         mean = loads.sum() / self.ranks
         return float(loads.max() / mean - 1.0) if mean > 0 else 0.0
 
     def cut(self, histogram: np.ndarray) -> None:
-        """Cells in Morton order, cut into runs of equal weight: a cell goes to the rank its weight's midpoint
-        falls in."""
         self._set_owner(self._cut_of(histogram))
 
     def _cut_of(self, histogram: np.ndarray) -> np.ndarray:
+        """Cells in Morton order, cut into runs of equal weight: a cell goes to the rank its weight's midpoint
+        falls in."""
         order = self.grid.morton_order()
         weight = histogram[order].astype(np.float64)
         total = weight.sum()
@@ -170,20 +164,19 @@ class Decomposition:
     def update(self, histogram_of, bbox_lo, bbox_hi, width: float) -> None:
         """Re-plan where the grid no longer serves, re-cut where the load is out of balance. ``histogram_of``
         (grid -> particles per coarse cell, every rank's summed) is called once the grid is known."""
-        if self.needs_grid(bbox_lo, bbox_hi, width):
+        if not self.fits(bbox_lo, bbox_hi, width):
             self.plan(bbox_lo, bbox_hi, width)
         histogram = histogram_of(self.grid)
         if self.owner is None:
             self.cut(histogram)
-        elif self.imbalance(histogram) > self.threshold:
+            return
+        current = self.imbalance(histogram)
+        if current > self.threshold:
             # a new cut only where it balances clearly better: few particles per coarse cell (a small run) may
             # not allow the threshold at all, and a cut that gains nothing would only move particles
-            current = self.imbalance(histogram)
-            owner, self.owner = self.owner, self._cut_of(histogram)
-            better = self.imbalance(histogram)
-            self.owner = owner
-            if better < current - 0.5 * self.threshold:
-                self.cut(histogram)
+            owner = self._cut_of(histogram)
+            if self.imbalance(histogram, owner) < current - 0.5 * self.threshold:
+                self._set_owner(owner)
 
     def owners(self, pos: np.ndarray) -> np.ndarray:
         return self.owner[self.grid.cells(pos)]

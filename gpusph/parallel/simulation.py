@@ -98,7 +98,6 @@ class DistributedSimulation(Simulation):
         self.measure_waits = False
         self.exchanges = 0
         self.halo_retries = 0
-        self._domain = domain
 
         # every rank holds the initial conditions: the first layout needs no communication
         self.halo_width = HALO_FACTOR * self._extent[0]
@@ -161,14 +160,30 @@ class DistributedSimulation(Simulation):
         rows = self.reduction.rows(first)
         return self.reduction.merge(np.vstack(self.comm.allgather(rows)))
 
+    def _rows_key(self) -> tuple:
+        """Changes whenever the rows move: a grid build, new rows from an exchange or a redo."""
+        return self.grid_builds, self.exchanges, self.halo_retries
+
+    def _own_mask(self) -> np.ndarray:
+        """Which of this rank's rows are its own particles (not halo copies), kept until the rows move."""
+        if getattr(self, "_own_mask_key", None) != self._rows_key():
+            self._own_mask_cache = self.backend.to_numpy(self.arrays["ghost"])[: self.n] == 0
+            self._own_mask_key = self._rows_key()
+        return self._own_mask_cache
+
+    def _own_state(self) -> dict:
+        """Host copies of every carried field of this rank's own particles."""
+        be, a, own = self.backend, self.arrays, self._own_mask()
+        return {name: be.to_numpy(a[name])[: self.n][own] for name in self._carried}
+
     def _list_active(self) -> int:
         """This rank's own particles (with individual time steps its active ones): the list the passes run over
         (all rows where there is no halo and every particle is active)."""
-        ghost = self.backend.to_numpy(self.arrays["ghost"])[: self.n]
         self._active_rows = None  # every row (the global step)
         if self.individual:
             self._active_rows = self.backend.to_numpy(self.arrays["tick_end"])[: self.n] == self.tick
-        own = np.flatnonzero(ghost == 0 if self._active_rows is None else (ghost == 0) & self._active_rows)
+        mine = self._own_mask()
+        own = np.flatnonzero(mine if self._active_rows is None else mine & self._active_rows)
         if len(own) == self.n:
             return self.n
         listed = np.zeros(self.capacity, dtype=np.int64)
@@ -178,9 +193,7 @@ class DistributedSimulation(Simulation):
 
     def _before_forces(self) -> None:
         started = wallclock.perf_counter()
-        be, a = self.backend, self.arrays
-        host = {name: be.to_numpy(a[name])[: self.n] for name in self._carried}
-        own = _select(host, host["ghost"] == 0)
+        own = self._own_state()
         self.exchange_times["download"] += wallclock.perf_counter() - started
         self._redistribute(own)
 
@@ -193,8 +206,7 @@ class DistributedSimulation(Simulation):
             except _HaloTooNarrow:
                 self.halo_retries += 1
                 if self._own_before is None:  # this rank's particles as the pass left them
-                    host = {name: self.backend.to_numpy(self.arrays[name])[: self.n] for name in self._carried}
-                    self._own_before = _select(host, host["ghost"] == 0)
+                    self._own_before = self._own_state()
                 self._redistribute(self._own_before, width=HALO_FACTOR * self.h_max)
                 keep_grid = False
         raise UserError("the halo of a distributed run kept growing with the smoothing lengths")
@@ -273,7 +285,7 @@ class DistributedSimulation(Simulation):
     def _halo_rows(self) -> tuple[list[np.ndarray], list[np.ndarray]]:
         """The rows of the particles this rank copies to each rank, and of the copies it holds of each rank's
         particles, in the order of the halo lists (kept until the rows move: a grid build or new rows)."""
-        key = (self.grid_builds, self.exchanges, self.halo_retries)
+        key = self._rows_key()
         if getattr(self, "_halo_rows_key", None) != key:
             ids = self.backend.to_numpy(self.arrays["ids"])[: self.n]
             sorter = np.argsort(ids, kind="stable")
@@ -290,7 +302,7 @@ class DistributedSimulation(Simulation):
         rank's own (active) particles, each excluding itself."""
         with self._phase("gravity"):
             be, a = self.backend, self.arrays
-            own = np.flatnonzero(be.to_numpy(a["ghost"])[: self.n] == 0)
+            own = np.flatnonzero(self._own_mask())
             cell_end = be.to_numpy(a["cell_end"])[: self.grid.ncells]
             mine = {"cell": np.searchsorted(cell_end, own, side="right"), "ids": be.to_numpy(a["ids"])[own],
                     "pos": be.to_numpy(a["pos"])[own], "mass": be.to_numpy(a["mass"])[own],
@@ -413,9 +425,9 @@ class DistributedSimulation(Simulation):
     def _allocate(self, capacity: int) -> None:
         """Every per-particle array, the grid's and the reduction tree anew for ``capacity`` rows."""
         be, a, config = self.backend, self.arrays, self.config
-        for name, f in table.FIELDS.items():
-            if f.size == table.PER_PARTICLE and f.role not in (table.GRID, table.IMAGE) and table.compiled(f, config):
-                a[name] = be.array(f.kind, capacity)
+        for name in table.run_arrays():
+            if table.compiled(table.FIELDS[name], config):
+                a[name] = be.array(table.FIELDS[name].kind, capacity)
         carried = {name: table.FIELDS[name].kind for name in self._carried}
         self.grid = HashGrid(self.domain, be, self.launches, a, carried, capacity, self.parameters.cells_per_h,
                              reorder_templates(config) if self.individual else None)
@@ -428,9 +440,7 @@ class DistributedSimulation(Simulation):
     def particles(self, gather: bool = True) -> dict[str, np.ndarray] | None:
         """The run's particles on rank 0 (in id order), None on the other ranks (a collective call); without
         ``gather``, this rank's own particles (in id order) on every rank."""
-        mine = super().particles()
-        ghost = self.backend.to_numpy(self.arrays["ghost"])[: self.n]
-        mine = _select(mine, ghost == 0)
+        mine = _select(super().particles(), self._own_mask())
         if not gather:
             return _select(mine, np.argsort(mine["ids"], kind="stable"))
         gathered = self.comm.gather(mine, root=0)

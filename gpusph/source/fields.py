@@ -182,6 +182,11 @@ def carried(config=None) -> list[str]:
             and (f.role == CARRIED or (f.role in passes and f.size == PER_PARTICLE))]
 
 
+def run_arrays() -> list[str]:
+    """The per-particle arrays a run allocates (not the grid's, not an image's)."""
+    return [name for name, f in FIELDS.items() if f.size == PER_PARTICLE and f.role not in (GRID, IMAGE)]
+
+
 def kinds() -> dict[str, str]:
     return {name: f.kind for name, f in FIELDS.items()}
 
