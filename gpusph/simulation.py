@@ -51,6 +51,11 @@ TICKS = 2 ** table.TICK_BITS  # ticks of a synchronisation interval
 GRID_SKIN = 0.1
 MAX_WAKE_ROUNDS = 64  # a wake-up spreads one neighbour per round; each round deepens a bin, at most 30 times
 GRID_H_RANGE = 1.25
+# the symmetric walks' cell test (I_CELL_TEST) is on where the largest h is at least this many times the
+# smallest: with h nearly uniform it drops almost no cell and only adds its reads to every row of the walk
+# (measured in docs/results.md, "Neighbour search across a range of h"); on or off, every sum is the same to
+# the bit (it drops only cells that no pair reaches)
+CELL_TEST_H_RANGE = 2.0
 # the longest Courant factor allowed: Sod 1D, the hardest scene, stays bounded up to it and blows up beyond
 # (docs/results.md, "Stability")
 COURANT_STABLE = 0.4
@@ -536,6 +541,7 @@ class Simulation:
         self.grid_h = h
         self.grid_finest = h / 2 ** (levels - 1)
         self.rows.set(walk_skin=0.0)
+        self.rows.set_int(cell_test=int(h >= CELL_TEST_H_RANGE * self.h_min))
         self.grid.build(h, self.bbox, self.rows, levels)
 
     def density_pass(self, keep_grid: bool = False) -> int:

@@ -65,6 +65,35 @@ def test_grid_levels_visit_fewer_candidates(cpu_backend, dim):
     assert used[4] > {2: 0.40, 3: 0.13}[dim], used  # measured 0.45, 0.15
 
 
+@pytest.mark.parametrize("steps", ["global", "individual"])
+def test_the_cell_test_changes_no_bit(cpu_backend, monkeypatch, steps):
+    """The symmetric walks' cell test (I_CELL_TEST) drops only cells that no pair reaches: forced on and forced
+    off, the Evrard sphere (rho ~ 1/r, h over a factor 3.7, self-gravity) gives the same particles to the bit.
+    The automatic choice takes it where the largest h is CELL_TEST_H_RANGE times the smallest (the sphere) and
+    leaves it off on a uniform box at rest, where it would only cost its reads."""
+    from gpusph import simulation
+    from gpusph.bench.throughput import uniform_box
+    from gpusph.run import build_scene
+
+    states, choices = [], []
+    for h_range in (0.0, float("inf"), simulation.CELL_TEST_H_RANGE):
+        monkeypatch.setattr(simulation, "CELL_TEST_H_RANGE", h_range)
+        setup = build_scene("evrard", 3, 12, [f"time_steps={steps}"])[0]
+        sim = simulation.Simulation(setup.particles, setup.domain, setup.parameters, backend=cpu_backend,
+                                    precision="f64")
+        sim.run(0.1)
+        states.append(sim.particles())
+        choices.append(int(sim.rows.int[simulation.table.PARAMETER_INDEX["I_CELL_TEST"]]))
+    assert choices == [1, 0, 1] and sim.step_count >= 4
+    for state in states[1:]:
+        for name in ("pos", "vel", "rho", "h", "entropy", "potential"):
+            np.testing.assert_array_equal(state[name], states[0][name], err_msg=name)
+    particles, domain = uniform_box(4000)
+    box = simulation.Simulation(particles, domain, simulation.Parameters(), backend=cpu_backend)
+    box.step(box.last.dt_next)
+    assert box.rows.int[simulation.table.PARAMETER_INDEX["I_CELL_TEST"]] == 0
+
+
 @pytest.mark.parametrize("cells_per_h", [1, 2, 3])
 def test_short_periodic_axes_and_cell_sizes(target, cells_per_h):
     """A box only ~2 h wide in y and z: rows wrap around and whole axes are visited once."""

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # The GPU checks, run on the device machine from the project's root after the wheels are staged
-# (../shared/gpu/README.md). Usage: bash docs/bench/gpu_check.sh bench|sedov|tests|gravity|render|combo
+# (../shared/gpu/README.md; what the tests import beyond the frameworks: h5py==3.16.0 mpi4py==4.1.2 mpich==5.0.2
+# hypothesis attrs sortedcontainers pyyaml matplotlib contourpy cycler fonttools kiwisolver pyparsing
+# python-dateutil six pillow packaging, in batches of at most 57 MiB so that a batch and the tree fit one call).
+# Usage: bash docs/bench/gpu_check.sh bench|sedov3d|sedov|tests|gravity|render|mpi|stress|combo
 #   bench: `gpusph bench throughput` of the code before the declare-once refactor (a copy in _baseline/; any
 #          other code NAME but current and levels1 is a copy in _NAME/) and of this code (and this code with one
 #          grid level), interleaved on the same warm machine; BENCH_BACKENDS picks the frameworks;
@@ -8,9 +11,19 @@
 #   sedov: `gpusph bench timesteps` on the 3D Sedov blast (global step, individual steps, no limiter);
 #   tests: the CUDA cases of the test suite (-k cuda), four shards at once, each with its own kernel caches;
 #   gravity: `gpusph bench gravity` on CUDA, one SPH + tree step at 1e7 particles, Evrard 1e5 to t = 3;
-#   render: SPH-interpolated slice and column images of 1e5..1e7 particles (docs/bench/render_timing.py).
+#   render: SPH-interpolated slice and column images of 1e5..1e7 particles (docs/bench/render_timing.py);
+#   mpi: the uniform box on one process and on two ranks sharing the one GPU (docs/bench/mpi_scaling.py);
+#   stress: the full `gpusph stress` battery on CUDA, one process per framework, each within $2 s.
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
+# MPICH's wheel keeps its launcher and libmpi in the wheel's data scheme, which `pip --target` drops (and the
+# machine's own Open MPI mpiexec refuses root): the wheel unpacked on its own, its bin/ and lib/ put first
+wheel=$(ls /tmp/gpu-stage/wheels/mpich-*.whl 2>/dev/null | head -n 1)
+if [ -n "$wheel" ]; then
+  mpich=/tmp/mpich/$(basename "$wheel" | cut -d- -f1,2).data/data
+  [ -x "$mpich/bin/mpiexec" ] || { python3 -m zipfile -e "$wheel" /tmp/mpich && chmod +x "$mpich"/bin/*; }
+  export PATH=$mpich/bin:$PATH LD_LIBRARY_PATH=$mpich/lib:${LD_LIBRARY_PATH:-}
+fi
 nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader
 case "$1" in
   bench)  # BENCH_SPECS: "precision sizes" pairs; BENCH_CODES: of baseline, current, levels1 (one grid level)
@@ -48,18 +61,39 @@ case "$1" in
     for backend in warp taichi; do
       python docs/bench/render_timing.py "$backend" cuda f32 "${2:-1e5,1e6,1e7}" 2>&1 | grep '^{' | tee -a "$OUT/render.jsonl"
     done ;;
+  mpi)  # $2 particles, $3 timed steps; two ranks share GPU 0 (pick_local_gpu's round robin over one device)
+    for backend in ${BENCH_BACKENDS:-warp taichi}; do
+      timeout 150 python docs/bench/mpi_scaling.py "${2:-1e6}" "$backend" cuda f32 "${3:-10}" 2>&1 | grep '^{' \
+        | tee -a "$OUT/mpi_gpu.jsonl"
+      timeout 150 mpiexec -n 2 python docs/bench/mpi_scaling.py "${2:-1e6}" "$backend" cuda f32 "${3:-10}" 2>&1 \
+        | grep '^{' | tee -a "$OUT/mpi_gpu.jsonl"
+    done ;;
+  stress)
+    for backend in warp taichi; do
+      (export WARP_CACHE_PATH=/tmp/warp-cache-s$backend TI_OFFLINE_CACHE_FILE_PATH=/tmp/ti-cache-s$backend
+       timeout "${2:-480}" python -m gpusph stress --device cuda --backend "$backend" --out "/tmp/stress-$backend" \
+         > "$OUT/stress_$backend.log" 2>&1; echo "stress $backend rc=$?" >> "$OUT/stress_$backend.log"
+       cp "/tmp/stress-$backend/stress.md" "$OUT/stress_$backend.md" 2>/dev/null) &
+    done
+    wait; tail -n 3 "$OUT"/stress_*.log ;;
   combo)  # what one call of a short device budget can hold: the CUDA suite, then the 1e7 gravity step
     bash "$0" tests 4 "${2:-330}"
     python docs/bench/gravity_step.py 268 warp cuda f32 2>&1 | tail -1 | tee "$OUT/gravity_step_warp.json" ;;
-  tests)
-    files=($(ls tests/test_*.py)); shards=${2:-4}
+  tests)  # $2 shards of the test files; the MPI cases (each starts processes that compile) in one shard per framework
+    files=($(ls tests/test_*.py | grep -v test_parallel)); shards=${2:-4}
+    shard() {  # name, pytest arguments...
+      local name=$1; shift
+      (export WARP_CACHE_PATH=/tmp/warp-cache-$name TI_OFFLINE_CACHE_FILE_PATH=/tmp/ti-cache-$name GPUSPH_CACHE=/tmp/glass-$name
+       GPUSPH_TEST_DEVICES=cuda timeout "${limit}" python -m pytest -q -p no:cacheprovider "$@" > "$OUT/pytest_$name.txt" 2>&1) &
+    }
+    limit=${3:-540}
     for k in $(seq 0 $((shards - 1))); do
       mine=(); for i in "${!files[@]}"; do [ $((i % shards)) = "$k" ] && mine+=("${files[$i]}"); done
-      (export WARP_CACHE_PATH=/tmp/warp-cache-$k TI_OFFLINE_CACHE_FILE_PATH=/tmp/ti-cache-$k GPUSPH_CACHE=/tmp/glass-$k
-       GPUSPH_TEST_DEVICES=cuda timeout "${3:-540}" python -m pytest -q -p no:cacheprovider -k cuda "${mine[@]}" \
-         > "$OUT/pytest_$k.txt" 2>&1) &
+      shard "$k" -k cuda "${mine[@]}"
     done
+    shard mpi-warp -k "cuda and warp" tests/test_parallel.py
+    shard mpi-taichi -k "cuda and taichi" tests/test_parallel.py
     wait
-    for k in $(seq 0 $((shards - 1))); do echo "shard $k: $(tail -n 1 "$OUT/pytest_$k.txt")"; done
+    for f in "$OUT"/pytest_*.txt; do echo "$(basename "$f"): $(tail -n 1 "$f")"; done
     grep -h "^FAILED\|^ERROR" "$OUT"/pytest_*.txt | head -40 ;;
 esac

@@ -228,7 +228,7 @@ def _gather_pixels(be, kernel: str, domain: Domain, pos, h, mass, rho, quantity,
     rows = ParameterRows(be, arrays)
     rows.set(box_x=[s if s > 0 else 1.0 for s in domain.size], image_origin=origin, image_step_u=step_u,
              image_step_v=step_v)
-    rows.set_int(n=n, image_width=width, image_column=int(column))
+    rows.set_int(n=n, image_width=width, image_column=int(column), cell_test=1)  # pixels have h_i = 0
     rows.allocate()
     carried = {name: table.FIELDS[name].kind for name in ("pos", "h", "mass", "rho", "quantity")}
     grid = HashGrid(domain, be, launches, arrays, carried, n, Parameters().cells_per_h, reorder_templates(config))

@@ -251,6 +251,9 @@ INT_PARAMETERS = (
     ("ncell_x", 3 * MAX_LEVELS, "cells per axis (x, y, z) of each level"),
     ("cell_base", MAX_LEVELS, "the first cell of each level"),
     ("levels", 1, "levels of the grid"),
+    ("cell_test", 1, "1: the symmetric walks drop the cells at either end of a row that none of their particles "
+     "reaches (from each cell's largest h); 0: they walk the whole chord (where h varies little the test drops "
+     "almost nothing and costs its reads)"),
     ("ncells", 1, "cells in all"),
     ("max_h_iterations", 1, ""),
     ("reduce_rows", 1, "rows of the first reduction level (each sums every reduce_rows-th particle)"),

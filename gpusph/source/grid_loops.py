@@ -226,7 +226,7 @@ def row_pieces(x_i, radius, h_i, symmetric, level, row, span_y, span_z, cell_sta
     (y, z) slab is farther than ``radius`` is skipped; the x-extent shrinks to the sphere's chord in that row.
     On a periodic x axis a row wrapping around the box comes in two pieces (the second empty otherwise), both
     from one chord. A ``symmetric`` walk (r < max(h_i, h_j): ``radius`` is the level's largest h) then trims
-    each piece (``piece_range``)."""
+    each piece (``piece_range``) where I_CELL_TEST is on."""
     pieces = vec4i(0, 0, 0, 0)
     width_y = span_y[1] - span_y[0] + 1
     cell_y = span_y[0] + row % width_y
@@ -264,9 +264,10 @@ def row_pieces(x_i, radius, h_i, symmetric, level, row, span_y, span_z, cell_sta
             elif last > nx - 1:
                 last_0 = nx - 1
                 last_1 = last - nx
-            head = piece_range(x_i[0], yz2, h_i, symmetric, first_0, last_0, row_base, level, cell_start, cell_end,
+            trim = symmetric * iparams[I_CELL_TEST]
+            head = piece_range(x_i[0], yz2, h_i, trim, first_0, last_0, row_base, level, cell_start, cell_end,
                                cell_h_max, params)
-            tail = piece_range(x_i[0], yz2, h_i, symmetric, first_1, last_1, row_base, level, cell_start, cell_end,
+            tail = piece_range(x_i[0], yz2, h_i, trim, first_1, last_1, row_base, level, cell_start, cell_end,
                                cell_h_max, params)
             pieces = vec4i(head[0], head[1], tail[0], tail[1])
     return pieces
