@@ -3,17 +3,19 @@
 # (../shared/gpu/README.md; what the tests import beyond the frameworks: h5py==3.16.0 mpi4py==4.1.2 mpich==5.0.2
 # hypothesis attrs sortedcontainers pyyaml matplotlib contourpy cycler fonttools kiwisolver pyparsing
 # python-dateutil six pillow packaging, in batches of at most 57 MiB so that a batch and the tree fit one call).
-# Usage: bash docs/bench/gpu_check.sh bench|sedov3d|sedov|tests|gravity|render|mpi|stress|combo
+# Usage: bash docs/bench/gpu_check.sh bench|sedov3d|sedov|tests|gravity|render|mpi|stress|cache|combo
 #   bench: `gpusph bench throughput` of the code before the declare-once refactor (a copy in _baseline/; any
 #          other code NAME but current and levels1 is a copy in _NAME/) and of this code (and this code with one
 #          grid level), interleaved on the same warm machine; BENCH_BACKENDS picks the frameworks;
 #   sedov3d: `gpusph run sedov --dim 3` at one resolution with individual steps and with the global step;
 #   sedov: `gpusph bench timesteps` on the 3D Sedov blast (global step, individual steps, no limiter);
-#   tests: the CUDA cases of the test suite (-k cuda), four shards at once, each with its own kernel caches;
+#   tests: the CUDA cases of the test suite (-k cuda), $2 shards at once and one per framework for the MPI
+#          cases, each with its own kernel caches;
 #   gravity: `gpusph bench gravity` on CUDA, one SPH + tree step at 1e7 particles, Evrard 1e5 to t = 3;
 #   render: SPH-interpolated slice and column images of 1e5..1e7 particles (docs/bench/render_timing.py);
 #   mpi: the uniform box on one process and on two ranks sharing the one GPU (docs/bench/mpi_scaling.py);
-#   stress: the full `gpusph stress` battery on CUDA, one process per framework, each within $2 s.
+#   stress: the full `gpusph stress` battery on CUDA, one process per framework, each within $2 s;
+#   cache: Taichi's CUDA results with a cold kernel cache, then warm, then with the cache off (twice).
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 # MPICH's wheel keeps its launcher and libmpi in the wheel's data scheme, which `pip --target` drops (and the
@@ -76,6 +78,13 @@ case "$1" in
        cp "/tmp/stress-$backend/stress.md" "$OUT/stress_$backend.md" 2>/dev/null) &
     done
     wait; tail -n 3 "$OUT"/stress_*.log ;;
+  cache)  # Taichi's CUDA bits from a cold kernel cache, a warm one and none (docs/bench/h100_session29.md)
+    cold=/tmp/ti-cold-$$
+    probe() { timeout 120 python docs/bench/taichi_launch_paths.py fp individual cuda 2>&1 | tail -n 1; }
+    { echo "cold: $(TI_OFFLINE_CACHE_FILE_PATH=$cold probe)"
+      echo "warm: $(TI_OFFLINE_CACHE_FILE_PATH=$cold probe)"
+      echo "uncached: $(TI_OFFLINE_CACHE=0 probe)"
+      echo "uncached again: $(TI_OFFLINE_CACHE=0 probe)"; } | tee "$OUT/taichi_cache.txt" ;;
   combo)  # what one call of a short device budget can hold: the CUDA suite, then the 1e7 gravity step
     bash "$0" tests 4 "${2:-330}"
     python docs/bench/gravity_step.py 268 warp cuda f32 2>&1 | tail -1 | tee "$OUT/gravity_step_warp.json" ;;
