@@ -111,15 +111,11 @@ class DistributedSimulation(Simulation):
         needed = self.decomposition.halo(pos)
         by_id = np.argsort(ids, kind="stable")
         own = by_id[owner[by_id] == self.rank]
-        self._send_ids, self._recv_ids, halo = [], [], []
+        send, halo = [], []
         for r in range(self.ranks):
-            if r == self.rank:
-                self._send_ids.append(ids[:0]), self._recv_ids.append(ids[:0])
-                continue
-            self._send_ids.append(ids[own[needed[own, r]]])
-            theirs = by_id[(owner[by_id] == r) & needed[by_id, self.rank]]
-            self._recv_ids.append(ids[theirs])
-            halo.append(theirs)
+            send.append(needed[own, r] if r != self.rank else np.zeros(len(own), dtype=bool))
+            halo.append(by_id[(owner[by_id] == r) & needed[by_id, self.rank]] if r != self.rank else own[:0])
+        self._lay_out(len(own), send, [len(theirs) for theirs in halo])
         rows = np.concatenate([own, *halo]).astype(np.int64)
         self.n_own = len(own)
         self._ghost_initial = (np.arange(len(rows)) >= len(own)).astype(np.int64)
@@ -282,15 +278,34 @@ class DistributedSimulation(Simulation):
                     be.copy_into(a[name], values[name])
         self.exchange_times[phase] = self.exchange_times.get(phase, 0.0) + wallclock.perf_counter() - started
 
+    def _lay_out(self, n_own: int, send: list[np.ndarray], received: list[int]) -> None:
+        """The rows as installed: this rank's own particles, then the halo copies from each other rank in rank
+        order; ``send[r]`` marks the own rows copied to rank r, ``received[r]`` counts those copied from it.
+        Each halo list is kept as its places in that layout, in the order both sides hold it."""
+        self._send_places = [np.flatnonzero(marked) for marked in send]
+        starts = n_own + np.concatenate([[0], np.cumsum(received)[:-1]]).astype(np.int64)
+        self._receive_places = [start + np.arange(count) for start, count in zip(starts, received)]
+        self._row_of_place = None  # each installed row's row now (None: where it was installed)
+
+    def _build_grid(self, h: float) -> None:
+        """The grid, then where the build's reorder (row k now holds row order[k]) put each installed row (timed
+        with the halo refreshes it serves)."""
+        super()._build_grid(h)
+        started = wallclock.perf_counter()
+        order = self.backend.to_numpy(self.arrays["order"])[: self.n]
+        moved = np.empty(self.n, dtype=np.int64)
+        moved[order] = np.arange(self.n)
+        self._row_of_place = moved if self._row_of_place is None else moved[self._row_of_place]
+        self.exchange_times["halo results"] += wallclock.perf_counter() - started
+
     def _halo_rows(self) -> tuple[list[np.ndarray], list[np.ndarray]]:
         """The rows of the particles this rank copies to each rank, and of the copies it holds of each rank's
         particles, in the order of the halo lists (kept until the rows move: a grid build or new rows)."""
         key = self._rows_key()
         if getattr(self, "_halo_rows_key", None) != key:
-            ids = self.backend.to_numpy(self.arrays["ids"])[: self.n]
-            sorter = np.argsort(ids, kind="stable")
-            where = lambda wanted: sorter[np.searchsorted(ids, wanted, sorter=sorter)]  # noqa: E731
-            self._halo_rows_cache = ([where(w) for w in self._send_ids], [where(w) for w in self._recv_ids])
+            now = self._row_of_place
+            row = (lambda places: places) if now is None else now.__getitem__  # noqa: E731
+            self._halo_rows_cache = ([row(p) for p in self._send_places], [row(p) for p in self._receive_places])
             self._halo_rows_key = key
         return self._halo_rows_cache
 
@@ -388,14 +403,15 @@ class DistributedSimulation(Simulation):
 
         started = wallclock.perf_counter()
         needed = self.decomposition.halo(own["pos"])
+        needed[:, self.rank] = False
         outgoing = [None] * self.ranks
         for r in range(self.ranks):
             if r != self.rank:
                 outgoing[r] = _select(own, needed[:, r])
-        self._send_ids = [own["ids"][:0] if r == self.rank else outgoing[r]["ids"] for r in range(self.ranks)]
         incoming = comm.alltoall(outgoing)
         halo = [got for r, got in enumerate(incoming) if r != self.rank]
-        self._recv_ids = [own["ids"][:0] if r == self.rank else got["ids"] for r, got in enumerate(incoming)]
+        self._lay_out(len(own["ids"]), list(needed.T),
+                      [0 if r == self.rank else len(got["ids"]) for r, got in enumerate(incoming)])
         self._own_before = own
         self.exchange_times["halo"] += wallclock.perf_counter() - started
         started = wallclock.perf_counter()
