@@ -89,13 +89,12 @@ case "$1" in
     bash "$0" tests 4 "${2:-330}"
     python docs/bench/gravity_step.py 268 warp cuda f32 2>&1 | tail -1 | tee "$OUT/gravity_step_warp.json" ;;
   tests)  # $2 shards of the test files; the MPI cases (each starts processes that compile) in one shard per framework
-    files=($(ls tests/test_*.py | grep -v test_parallel)); shards=${2:-4}
+    files=($(ls tests/test_*.py | grep -v test_parallel)); shards=${2:-4}; limit=${3:-540}
     shard() {  # name, pytest arguments...
       local name=$1; shift
       (export WARP_CACHE_PATH=/tmp/warp-cache-$name TI_OFFLINE_CACHE_FILE_PATH=/tmp/ti-cache-$name GPUSPH_CACHE=/tmp/glass-$name
        GPUSPH_TEST_DEVICES=cuda timeout "${limit}" python -m pytest -q -p no:cacheprovider "$@" > "$OUT/pytest_$name.txt" 2>&1) &
     }
-    limit=${3:-540}
     for k in $(seq 0 $((shards - 1))); do
       mine=(); for i in "${!files[@]}"; do [ $((i % shards)) = "$k" ] && mine+=("${files[$i]}"); done
       shard "$k" -k cuda "${mine[@]}"

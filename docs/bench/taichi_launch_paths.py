@@ -17,6 +17,7 @@ for c in order:
     sim = Simulation(setup.particles, setup.domain, setup.parameters, backend=backend)
     sim.run(0.01, max_steps=60)
     p = sim.particles()
-    digest = hashlib.sha1(b"".join(np.ascontiguousarray(p[k]).tobytes() for k in ("pos", "vel", "rho", "h", "entropy"))).hexdigest()[:12]
+    data = b"".join(np.ascontiguousarray(p[k]).tobytes() for k in ("pos", "vel", "rho", "h", "entropy"))
+    digest = hashlib.sha1(data).hexdigest()[:12]
     out.append(f"{c}:{digest}:{sim.step_count}")
 print(steps, order, " ".join(out), flush=True)

@@ -111,11 +111,10 @@ class DistributedSimulation(Simulation):
         needed = self.decomposition.halo(pos)
         by_id = np.argsort(ids, kind="stable")
         own = by_id[owner[by_id] == self.rank]
-        send, halo = [], []
-        for r in range(self.ranks):
-            send.append(needed[own, r] if r != self.rank else np.zeros(len(own), dtype=bool))
-            halo.append(by_id[(owner[by_id] == r) & needed[by_id, self.rank]] if r != self.rank else own[:0])
-        self._lay_out(len(own), send, [len(theirs) for theirs in halo])
+        halo = [by_id[(owner[by_id] == r) & needed[by_id, self.rank]] if r != self.rank else own[:0]
+                for r in range(self.ranks)]
+        needed[:, self.rank] = False  # nothing is copied to the rank that owns it
+        self._lay_out(len(own), list(needed[own].T), [len(theirs) for theirs in halo])
         rows = np.concatenate([own, *halo]).astype(np.int64)
         self.n_own = len(own)
         self._ghost_initial = (np.arange(len(rows)) >= len(own)).astype(np.int64)
@@ -403,7 +402,7 @@ class DistributedSimulation(Simulation):
 
         started = wallclock.perf_counter()
         needed = self.decomposition.halo(own["pos"])
-        needed[:, self.rank] = False
+        needed[:, self.rank] = False  # nothing is copied to the rank that owns it
         outgoing = [None] * self.ranks
         for r in range(self.ranks):
             if r != self.rank:
