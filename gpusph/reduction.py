@@ -13,6 +13,7 @@ from .source import fields
 from .source.reduce import COMBINE
 
 R = fields.REDUCED_INDEX
+SLOTS = R["N_REDUCED"]
 
 
 class ReductionTree:
@@ -35,7 +36,7 @@ class ReductionTree:
         first level by ``first`` (``reduce``: every slot; ``reduce_smoothing``: the density pass's)."""
         self.launches(first, self.blocks)
         for (_, source), (rows, target) in zip(self.levels[:-1], self.levels[1:]):
-            self.launches("combine", rows, source=source, target=target)
+            self.launches("combine", rows * SLOTS, source=source, target=target)
         rows, last = self.levels[-1]
         flat = self.backend.to_numpy(last).astype(np.float64)
         return flat[: rows * fields.REDUCED_INDEX["N_REDUCED"]].reshape(rows, -1)

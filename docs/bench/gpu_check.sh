@@ -15,7 +15,8 @@
 #   render: SPH-interpolated slice and column images of 1e5..1e7 particles (docs/bench/render_timing.py);
 #   mpi: the uniform box on one process and on two ranks sharing the one GPU (docs/bench/mpi_scaling.py);
 #   stress: the full `gpusph stress` battery on CUDA, one process per framework, each within $2 s;
-#   cache: Taichi's CUDA results with a cold kernel cache, then warm, then with the cache off (twice).
+#   cache: Taichi's CUDA results with a cold kernel cache, then warm, then with the cache off (twice), and with
+#          fast math off (cold, warm): three chains at once.
 set -uo pipefail
 export PYTHONPATH=/tmp/site:$PWD PYTHONUNBUFFERED=1
 # MPICH's wheel keeps its launcher and libmpi in the wheel's data scheme, which `pip --target` drops (and the
@@ -78,13 +79,16 @@ case "$1" in
        cp "/tmp/stress-$backend/stress.md" "$OUT/stress_$backend.md" 2>/dev/null) &
     done
     wait; tail -n 3 "$OUT"/stress_*.log ;;
-  cache)  # Taichi's CUDA bits from a cold kernel cache, a warm one and none (docs/bench/h100_session29.md)
-    cold=/tmp/ti-cold-$$
-    probe() { timeout 120 python docs/bench/taichi_launch_paths.py fp individual cuda 2>&1 | tail -n 1; }
-    { echo "cold: $(TI_OFFLINE_CACHE_FILE_PATH=$cold probe)"
-      echo "warm: $(TI_OFFLINE_CACHE_FILE_PATH=$cold probe)"
-      echo "uncached: $(TI_OFFLINE_CACHE=0 probe)"
-      echo "uncached again: $(TI_OFFLINE_CACHE=0 probe)"; } | tee "$OUT/taichi_cache.txt" ;;
+  cache)  # Taichi's CUDA bits from a cold kernel cache, a warm one and none, with fast math and without
+    probe() { timeout 150 python docs/bench/taichi_launch_paths.py fp individual cuda 2>&1 | tail -n 1; }
+    { echo "cold: $(TI_OFFLINE_CACHE_FILE_PATH=/tmp/ti-cold-a probe)"
+      echo "warm: $(TI_OFFLINE_CACHE_FILE_PATH=/tmp/ti-cold-a probe)"; } > /tmp/cache_a.txt &
+    { echo "uncached: $(TI_OFFLINE_CACHE=0 probe)"
+      echo "uncached again: $(TI_OFFLINE_CACHE=0 probe)"; } > /tmp/cache_b.txt &
+    { echo "no fast math, cold: $(PROBE_FAST_MATH=0 TI_OFFLINE_CACHE_FILE_PATH=/tmp/ti-cold-c probe)"
+      echo "no fast math, warm: $(PROBE_FAST_MATH=0 TI_OFFLINE_CACHE_FILE_PATH=/tmp/ti-cold-c probe)"; } \
+      > /tmp/cache_c.txt &
+    wait; cat /tmp/cache_a.txt /tmp/cache_b.txt /tmp/cache_c.txt | tee "$OUT/taichi_cache.txt" ;;
   combo)  # what one call of a short device budget can hold: the CUDA suite, then the 1e7 gravity step
     bash "$0" tests 4 "${2:-330}"
     python docs/bench/gravity_step.py 268 warp cuda f32 2>&1 | tail -1 | tee "$OUT/gravity_step_warp.json" ;;

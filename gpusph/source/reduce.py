@@ -164,18 +164,21 @@ def reduce_smoothing(b, pos, vel, vel_pred, mass, thermal, thermal_pred, rho, h,
 
 
 @launch
-def combine(b, source, target):
-    """One level of the reduction tree: merge COMBINE rows of partial results into one, slot by slot in a fixed
-    order: the first N_SUMMED slots are sums, the next N_MAXED maxima, the rest minima. Rows past the data
-    are neutral (``fields.neutral_row``)."""
-    for slot in range(N_REDUCED):
-        merged = source[b * COMBINE * N_REDUCED + slot]
-        for k in range(1, COMBINE):
-            value = source[(b * COMBINE + k) * N_REDUCED + slot]
-            if slot < N_SUMMED:
-                merged = merged + value
-            elif slot < N_SUMMED + N_MAXED:
-                merged = fmax(merged, value)
-            else:
-                merged = fmin(merged, value)
-        target[b * N_REDUCED + slot] = merged
+def combine(t, source, target):
+    """One level of the reduction tree, one thread per slot of an output row (t = row b times N_REDUCED plus
+    the slot): merge that slot of COMBINE rows of partial results into row b, in a fixed order: the first
+    N_SUMMED slots are sums, the next N_MAXED maxima, the rest minima. A thread per slot rather than per row:
+    each thread's chain of reads is COMBINE long, not COMBINE * N_REDUCED, and neighbouring threads read
+    neighbouring slots. Rows past the data are neutral (``fields.neutral_row``)."""
+    b = t // N_REDUCED
+    slot = t - b * N_REDUCED
+    merged = source[b * COMBINE * N_REDUCED + slot]
+    for k in range(1, COMBINE):
+        value = source[(b * COMBINE + k) * N_REDUCED + slot]
+        if slot < N_SUMMED:
+            merged = merged + value
+        elif slot < N_SUMMED + N_MAXED:
+            merged = fmax(merged, value)
+        else:
+            merged = fmin(merged, value)
+    target[b * N_REDUCED + slot] = merged
