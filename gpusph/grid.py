@@ -135,6 +135,7 @@ class HashGrid:
             if field.role == fields.GRID and field.size == fields.PER_CELL:
                 self.arrays[name] = self.backend.array(field.kind, capacity)
         self.arrays["block_sum"] = self.backend.array("int", capacity // SCAN_BLOCK + 2)
+        self.arrays["group_sum"] = self.backend.array("int", capacity // SCAN_BLOCK ** 2 + 2)
         self.capacity = capacity
 
     def build(self, h_needed: float, bbox, rows, levels: int = 1) -> list[GridPlan]:
@@ -149,18 +150,20 @@ class HashGrid:
         bases = [sum(p.ncells for p in plans[:level]) for level in range(MAX_LEVELS)]
         ncells = self.ncells = sum(p.ncells for p in plans)
         self._ensure_cells(ncells)
-        n_scan = (ncells + SCAN_BLOCK - 1) // SCAN_BLOCK
+        n_scan = -(-ncells // SCAN_BLOCK)
+        n_groups = -(-n_scan // SCAN_BLOCK)
         rows.set(h_reach=self.domain.reach, level_reach=h_needed,
                  lo_x=[x for p in plans + unused for x in p.lower],
                  inv_cell_x=[x for p in plans + unused for x in p.inv_cell])
         rows.set_int(ncell_x=[c for p in plans + unused for c in p.ncell], cell_base=bases, levels=levels,
-                     ncells=ncells, nscan_blocks=n_scan)
+                     ncells=ncells, nscan_blocks=n_scan, nscan_groups=n_groups)
         rows.upload()
         launch, n, nc = self.launches, self.n, ncells
         launch("zero_cells", nc)
         launch("cell_index", n)
         launch("scan_blocks", n_scan)
-        launch("scan_block_sums", 1)
+        launch("scan_block_groups", n_groups)
+        launch("scan_group_sums", 1)
         launch("scan_finish", nc)
         launch("scatter", n)
         launch("sort_cells", nc)

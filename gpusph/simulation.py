@@ -376,7 +376,8 @@ class Simulation:
         factor = parameters.limiter_factor
         rows.set_int(bin_limit=factor.bit_length() - 1 if factor > 0 else NO_LIMIT)
         self.active_blocks = -(-n // table.ACTIVE_BLOCK)
-        rows.set_int(nactive_blocks=self.active_blocks)
+        self.active_groups = -(-self.active_blocks // table.ACTIVE_BLOCK)
+        rows.set_int(nactive_blocks=self.active_blocks, nactive_groups=self.active_groups)
 
         pos = np.array(particles.pos, dtype=np.float64)
         self._check_inside(pos)
@@ -391,7 +392,8 @@ class Simulation:
                 self.arrays[name] = be.from_numpy(f.kind, initial[name])
             else:  # a field compiled out keeps a single row: no kernel reads it
                 self.arrays[name] = be.array(f.kind, n if used else 1)
-        self.arrays["active_block"] = be.array(table.INT, self.active_blocks + 1 if self.individual else 1)
+        self.arrays["active_block"] = be.array(table.INT, self.active_blocks if self.individual else 1)
+        self.arrays["active_group"] = be.array(table.INT, self.active_groups + 1 if self.individual else 1)
         self.arrays["woken"] = be.array(table.INT, 1)
         carried = {name: table.FIELDS[name].kind for name in table.carried(self.config)}
         self.grid = HashGrid(domain, be, self.launches, self.arrays, carried, n, parameters.cells_per_h,
@@ -515,11 +517,12 @@ class Simulation:
         """The active list (particles whose step ends at this tick) by the blocked prefix sum; its length."""
         if not self.individual:
             return self.n
-        blocks = self.active_blocks
+        blocks, groups = self.active_blocks, self.active_groups
         self.launches("count_active", blocks)
+        self.launches("scan_active_groups", groups)
         self.launches("scan_active", 1)
         self.launches("list_active", blocks)
-        return int(self.backend.to_numpy(self.arrays["active_block"])[blocks])
+        return int(self.backend.to_numpy(self.arrays["active_group"])[groups])
 
     def _launch_active(self, name: str, n_active: int) -> None:
         """Kernel ``name`` for the active particles: over the active list, or over all when all are."""

@@ -113,3 +113,30 @@ def test_taichi_short_cuts_equal_its_plain_call_path(device):
     assert fast_steps == plain_steps > 10 and fast_updates == plain_updates
     for key in ("pos", "vel", "rho", "h", "entropy", "ids"):
         np.testing.assert_array_equal(fast_data[key], plain_data[key], err_msg=key)
+
+
+def test_a_set_up_run_in_a_child_process_gives_the_same_bits(monkeypatch):
+    """Where Taichi already runs on another device in the process, a set-up run (here a glass's relaxation)
+    goes to a child process, which gives the bits the run in this process gives."""
+    from gpusph.backends import run_setup, taichi_backend
+    from gpusph.scenes.glass import relax_glass
+
+    here = run_setup(relax_glass, 2, 12, 0, 10)
+    monkeypatch.setattr(taichi_backend, "_initialised_arch", "cuda")  # as if a Taichi CUDA backend were alive
+    child = run_setup(relax_glass, 2, 12, 0, 10)
+    np.testing.assert_array_equal(here, child)
+    assert not np.array_equal(here, run_setup(relax_glass, 2, 12, 0, 11))  # the comparison can fail
+
+
+@pytest.mark.skipif(not cuda_available(), reason="no CUDA device")
+def test_a_glass_made_beside_a_taichi_cuda_backend_leaves_it_on_cuda(tmp_path, monkeypatch):
+    """A scene's set-up run (its glass relaxed on the CPU) while a Taichi CUDA backend is alive must not
+    re-initialise Taichi for the CPU: the CUDA backend's run would then run on the CPU, in other bits."""
+    from gpusph.backends import taichi_backend
+    from gpusph.backends.taichi_backend import TaichiBackend
+    from gpusph.run import build_scene
+
+    monkeypatch.setenv("GPUSPH_CACHE", str(tmp_path))  # a cold glass cache: the glass is made now
+    TaichiBackend("cuda", "f32")
+    build_scene("sedov", 3, 16, [])
+    assert taichi_backend.initialised_arch() == "cuda"

@@ -3,6 +3,11 @@
 from __future__ import annotations
 
 import os
+import pickle
+import subprocess
+import sys
+import tempfile
+from typing import Callable
 
 from ..errors import UserError
 from .base import BACKENDS, DEVICES, PRECISIONS, Backend
@@ -36,5 +41,35 @@ def make_backend(backend: str | None = None, device: str | None = None, precisio
 
 _INSTANCES: dict = {}
 
+# The set-up runs that make initial conditions (a relaxed glass or star, the densities a scene is cut by) run on
+# one framework, device and precision whatever the run itself is on or the environment says, so that an initial
+# condition's bits (and a cached glass) are the same for every run.
+SETUP = {"backend": "taichi", "device": "cpu", "precision": "f64"}
 
-__all__ = ["BACKENDS", "DEVICES", "PRECISIONS", "Backend", "make_backend", "DEFAULT_BACKEND"]
+
+def run_setup(function: Callable, *args):
+    """``function(*args)``, a module-level function of a set-up run on ``SETUP`` (its arguments and result
+    picklable): in this process, unless Taichi already runs another architecture here -- it runs one per
+    process, and initialising it again for the set-up would leave the other's arrays and kernels on the wrong
+    one -- then in a child Python process (the same framework, device and precision: the same bits)."""
+    from . import taichi_backend
+
+    if taichi_backend.initialised_arch() in (None, SETUP["device"]):
+        return function(*args)
+    with tempfile.TemporaryDirectory(prefix="gpusph-setup-") as folder:
+        given, returned = os.path.join(folder, "call.pickle"), os.path.join(folder, "result.pickle")
+        with open(given, "wb") as f:
+            pickle.dump((function, args), f)
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+        subprocess.run([sys.executable, "-m", "gpusph.backends.isolated", given, returned], env=env,
+                       stdout=subprocess.DEVNULL, check=False)
+        if not os.path.exists(returned):
+            raise RuntimeError(f"the set-up run {function.__name__} died in its child process")
+        with open(returned, "rb") as f:
+            ok, value = pickle.load(f)
+    if not ok:
+        raise value
+    return value
+
+
+__all__ = ["BACKENDS", "DEVICES", "PRECISIONS", "Backend", "make_backend", "DEFAULT_BACKEND", "SETUP", "run_setup"]

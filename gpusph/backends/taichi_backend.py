@@ -53,6 +53,11 @@ def _import_taichi(device: str):
     return ti
 
 
+def initialised_arch() -> str | None:
+    """The device Taichi runs on in this process ("cpu", "cuda"), None before any Taichi backend."""
+    return _initialised_arch
+
+
 class TaichiBackend(Backend):
     name = "taichi"
 
@@ -118,6 +123,10 @@ class TaichiBackend(Backend):
             launch.fast.prepare()
 
     def array(self, kind: str, n: int) -> Any:
+        if _initialised_arch != self.device:  # Taichi was initialised again since: this backend's arrays, and
+            # the kernels it compiled, would be on the other architecture
+            raise RuntimeError(f"Taichi runs on {_initialised_arch} in this process now: this backend for "
+                               f"{self.device} can no longer be used (make a new one)")
         return self.ti.ndarray(dtype=self._dtypes[kind], shape=max(n, 1))
 
     def from_numpy(self, kind: str, values: np.ndarray) -> Any:

@@ -65,7 +65,7 @@ from ..host import host_physics
 from ..simulation import Parameters, Particles
 from .base import Setup
 from . import glass
-from .common import check_dim, check_ic, smoothing_length_guess
+from .common import check_dim, check_ic, initial_state, smoothing_length_guess
 from .lattice import cubic_lattice
 
 NAME = "blob"
@@ -247,12 +247,10 @@ def initial_cloud_gas_mass(particles: Particles, domain: Domain, parameters: Par
 
     Only cloud particles can pass the criterion at t = 0 (the ambient gas is hotter than 0.9 T_ambient
     wherever it is denser than 0.64 rho_cloud, at its entropy). A cloud particle's density involves only the
-    particles within its h, which is below the ambient h, so the density pass runs (CPU, f64, the default
-    framework) on the ball of radius R + 1.5 h_ambient around the cloud (periodic nearest images), in an
+    particles within its h, which is below the ambient h, so the density pass runs (a set-up run:
+    ``backends.SETUP``) on the ball of radius R + 1.5 h_ambient around the cloud (periodic nearest images), in an
     open box: the same kernel sum and h constraint as the run, on a small part of the box.
     """
-    from ..simulation import Simulation
-
     mass = float(np.mean(particles.mass))
     rho_ambient_mean = float(np.sum(particles.mass)) / float(np.prod(domain.size))
     h_ambient = smoothing_length_guess(parameters.neighbour_number(3), mass, rho_ambient_mean, 3)
@@ -264,7 +262,7 @@ def initial_cloud_gas_mass(particles: Particles, domain: Domain, parameters: Par
     region = Particles(pos=offset[near], vel=np.zeros((len(near), 3)), mass=particles.mass[near],
                        entropy=particles.entropy[near], h=particles.h[near])
     open_box = Domain(dim=3, lower=(0.0, 0.0, 0.0), size=(0.0, 0.0, 0.0), periodic=(False, False, False))
-    data = Simulation(region, open_box, parameters, device="cpu", precision="f64").particles()
+    data = initial_state(region, open_box, parameters)
     order = np.argsort(data["ids"])
     rho, u_int = data["rho"][order][:n_cloud], data["internal_energy"][order][:n_cloud]
     passed = (rho > thresholds["rho"]) & (u_int < thresholds["u"])

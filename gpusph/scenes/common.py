@@ -7,6 +7,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..backends import SETUP, run_setup
 from ..errors import UserError
 from ..physics import kernels
 from . import glass
@@ -91,3 +92,15 @@ def radial_profile(r: np.ndarray, values: np.ndarray, bin_width: float, r_max: f
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
     return 0.5 * (edges[1:] + edges[:-1]), mean
+
+
+def _initial_state(particles, domain, parameters) -> dict:
+    from ..simulation import Simulation
+
+    return Simulation(particles, domain, parameters, **SETUP).particles()
+
+
+def initial_state(particles, domain, parameters) -> dict:
+    """The engine's particle arrays of a state with its density pass done (``Simulation.particles``), from a
+    set-up run (``backends.SETUP``, whatever the run itself is on): the densities a scene's set-up needs."""
+    return run_setup(_initial_state, particles, domain, parameters)

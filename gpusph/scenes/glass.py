@@ -16,6 +16,7 @@ import sys
 
 import numpy as np
 
+from ..backends import SETUP, run_setup
 from ..errors import UserError
 from ..grid import Domain
 from ..io.diagnostics import atomic_path
@@ -26,9 +27,9 @@ def cache_dir() -> str:
     return os.environ.get("GPUSPH_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "gpusph")
 
 
-def relax_glass(dim: int, per_side: int, seed: int = 0, steps: int = 300, damping: float = 0.2,
-                backend: str | None = None) -> np.ndarray:
-    """Positions (N, 3) of a periodic glass of per_side^dim particles in the unit box [0, 1)^dim."""
+def relax_glass(dim: int, per_side: int, seed: int = 0, steps: int = 300, damping: float = 0.2) -> np.ndarray:
+    """Positions (N, 3) of a periodic glass of per_side^dim particles in the unit box [0, 1)^dim (a set-up run:
+    ``backends.SETUP``)."""
     from ..simulation import Parameters, Particles, Simulation
 
     rng = np.random.default_rng(seed)
@@ -40,7 +41,7 @@ def relax_glass(dim: int, per_side: int, seed: int = 0, steps: int = 300, dampin
     particles = Particles(pos=pos, vel=np.zeros_like(pos), mass=np.full(n, 1.0 / n), entropy=np.ones(n),
                           h=np.full(n, 2.5 / per_side))
     # the single grid (grid_levels=1): the relaxation's bits, and so every glass, stay those of earlier versions
-    sim = Simulation(particles, domain, Parameters(gamma=5.0 / 3.0, courant=0.2, grid_levels=1), backend=backend)
+    sim = Simulation(particles, domain, Parameters(gamma=5.0 / 3.0, courant=0.2, grid_levels=1), **SETUP)
     for _ in range(steps):
         sim.step(sim.last.dt_next)
         sim.scale_velocities(1.0 - damping)
@@ -67,7 +68,7 @@ def glass(dim: int, per_side: int, seed: int = 0) -> np.ndarray:
         except (OSError, ValueError, EOFError):  # truncated or not an array: made anew below
             pass
     try:
-        positions = relax_glass(dim, per_side, seed)
+        positions = run_setup(relax_glass, dim, per_side, seed)
     except UserError as error:
         if "half the periodic box" not in str(error):
             raise

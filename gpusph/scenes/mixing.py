@@ -18,9 +18,8 @@ entropies) at uniform positions -- a rectangular lattice of nx x ny x nz = N poi
 allows (``mixed=lattice``, default: all particles see the same neighbourhood, so all estimate the same
 density, as in the lecture) or uniformly random points (``mixed=random``: Poisson noise biases the SPH density
 upwards) -- with the species assigned by a random permutation (random-number ``seed``). Its densities come
-from the engine's density pass too (a Simulation built on the mixed particles; the scene's build has no
-access to the run's backend, so this pass uses the default backend, $GPUSPH_BACKEND or taichi on the CPU; the
-two backends agree to round-off).
+from the engine's density pass too (a set-up run on the mixed particles, on ``backends.SETUP`` whatever the
+run is on: the two frameworks agree to round-off).
 
 The default end time is 0 (nothing to evolve: ``gpusph run mixing`` prints the numbers); with
 ``--t-end T > 0`` the separated state is evolved and compared again at T with the entropies it then has.
@@ -43,7 +42,7 @@ from ..physics import kernels
 from ..simulation import Parameters, Particles
 from .base import Setup
 from . import glass
-from .common import check_dim, ic_positions, smoothing_length_guess
+from .common import check_dim, ic_positions, initial_state, smoothing_length_guess
 from .lattice import cubic_lattice
 
 NAME = "mixing"
@@ -109,8 +108,6 @@ def mixed_positions(dim: int, count: int, kind: str, rng: np.random.Generator) -
 
 
 def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
-    from ..simulation import Simulation
-
     s = settings
     check_dim(NAME, dim, DIMS, "equal masses need a whole-number spacing ratio")
     if not (s["pressure"] > 0 and s["a_dense"] > 0 and s["a_thin"] > 0):
@@ -144,8 +141,7 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     mixed = Particles(pos=spots[place], vel=np.zeros((n_total, 3)), mass=mass, entropy=entropy,
                       h=np.full(n_total, (n_ngb * mass[0] / (kernels.UNIT_BALL_VOLUME[dim] * np.mean(mass) * n_total))
                                 ** (1.0 / dim)))
-    sim = Simulation(mixed, domain, parameters)
-    data = sim.particles()
+    data = initial_state(mixed, domain, parameters)
     rho_mixed = np.empty(n_total)
     rho_mixed[data["ids"]] = data["rho"]  # by particle id
 

@@ -23,6 +23,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..analytic.polytrope import polytrope_n1
+from ..backends import SETUP, run_setup
 from ..errors import UserError
 from ..grid import Domain
 from ..simulation import Parameters, Particles, Simulation
@@ -81,7 +82,8 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
     t_sc = star.sound_crossing_time()
     particles = Particles(pos=pos, vel=np.zeros_like(pos), mass=mass, entropy=entropy, h=h)
     if s["relax_crossings"] > 0:
-        particles = relax(particles, domain, parameters, s["relax_crossings"] * t_sc, s["damping"], star.K)
+        particles = run_setup(relax, particles, domain, parameters, s["relax_crossings"] * t_sc, s["damping"],
+                              star.K)
     r90_start = mass_radius(centred(particles.pos, particles.mass)[1], particles.mass)
 
     def compare(data: dict, time: float) -> dict:
@@ -96,8 +98,8 @@ def build(dim: int, n: int, settings: dict, parameters: Parameters) -> Setup:
 def relax(particles: Particles, domain: Domain, parameters: Parameters, duration: float, damping: float,
           entropy: float) -> Particles:
     """The particles after ``duration`` of damped motion (the velocities scaled by 1 - damping every step),
-    at rest again and with A = ``entropy``."""
-    sim = Simulation(particles, domain, replace(parameters, time_steps="global"))
+    at rest again and with A = ``entropy`` (a set-up run: ``backends.SETUP``)."""
+    sim = Simulation(particles, domain, replace(parameters, time_steps="global"), **SETUP)
     while sim.time < duration:
         sim.step(min(sim.last.dt_next, duration - sim.time))
         sim.scale_velocities(1.0 - damping)

@@ -36,7 +36,9 @@ IMAGE = "image"  # an SPH-interpolated image's (gpusph.source.images): the quant
 PER_PARTICLE = "particles"
 PER_CELL = "cells"
 PER_SCAN_BLOCK = "scan blocks"
+PER_SCAN_GROUP = "scan groups"  # groups of SCAN_BLOCK scan blocks
 PER_ACTIVE_BLOCK = "active blocks"  # blocks of ACTIVE_BLOCK particles, for the compaction of the active list
+PER_ACTIVE_GROUP = "active groups"  # groups of ACTIVE_BLOCK active blocks
 OWN = "own"  # sized by its owner (parameter rows, reduction levels)
 
 
@@ -113,8 +115,10 @@ FIELDS: dict[str, Field] = {
     "woken": Field(INT, ACTIVITY, "steps the limiter's wake-up cut short (an int32 counter: a round that "
                    "leaves it unchanged woke nobody)", size=OWN),
     "active_list": Field(INT, ACTIVITY, "indices of the active particles, in particle order"),
-    "active_block": Field(INT, ACTIVITY, "active particles per block, then their exclusive scan",
-                          size=PER_ACTIVE_BLOCK),
+    "active_block": Field(INT, ACTIVITY, "active particles per block, then their exclusive scan inside the "
+                          "block's group", size=PER_ACTIVE_BLOCK),
+    "active_group": Field(INT, ACTIVITY, "active particles per group of blocks, then their exclusive scan; the "
+                          "total after the last group", size=PER_ACTIVE_GROUP),
     "ghost": Field(INT, CARRIED, "a distributed run: 1 for a copy of another rank's particle (a halo particle: "
                    "a neighbour only, never updated here), 0 for the rank's own", when="distributed"),
     "grid_level": Field(INT, CARRIED, "the level of the grid the particle was placed in at the last build",
@@ -126,7 +130,10 @@ FIELDS: dict[str, Field] = {
     "cell_end": Field(INT, GRID, "one past the last particle of a cell", size=PER_CELL),
     "cell_h_max": Field(REAL, GRID, "the largest h of a cell's particles, at the last density pass", size=PER_CELL),
     "cell_fill": Field(INT, GRID, "particles placed in a cell so far", size=PER_CELL),
-    "block_sum": Field(INT, GRID, "totals of the scan blocks", size=PER_SCAN_BLOCK),
+    "block_sum": Field(INT, GRID, "totals of the scan blocks, then their exclusive scan inside the block's group",
+                       size=PER_SCAN_BLOCK),
+    "group_sum": Field(INT, GRID, "totals of the groups of scan blocks, then their exclusive scan",
+                       size=PER_SCAN_GROUP),
     "tree_key": Field(INT, TREE, "Morton keys, sorted (to the sort's power of two)", size=OWN, when="uses_tree"),
     "tree_order": Field(INT, TREE, "the particle index of each place in tree order", size=OWN, when="uses_tree"),
     "tree_stage": Field(INT, TREE, "the bitonic sort's stage (k, j)", size=OWN, when="uses_tree"),
@@ -258,9 +265,11 @@ INT_PARAMETERS = (
     ("max_h_iterations", 1, ""),
     ("reduce_rows", 1, "rows of the first reduction level (each sums every reduce_rows-th particle)"),
     ("nscan_blocks", 1, "blocks of the exclusive scan"),
+    ("nscan_groups", 1, "groups of blocks of the exclusive scan"),
     ("tick", 1, "individual time steps: the clock, in ticks since the synchronisation point"),
     ("bin_limit", 1, "individual time steps: the most bins a particle may be shallower than a neighbour"),
     ("nactive_blocks", 1, "blocks of the active list's compaction"),
+    ("nactive_groups", 1, "groups of blocks of the active list's compaction"),
     ("tree_leaf", 1, "self-gravity: a tree node of at most this many particles is a leaf"),
     ("tree_level", 1, "self-gravity: the tree level being built"),
     ("tree_level_start", 1, "self-gravity: its first node"),
@@ -321,7 +330,7 @@ STATUS = {
 # ---- individual time steps: the clock of one synchronisation interval Delta has 2^TICK_BITS ticks; a step of
 # bin b lasts 2^(TICK_BITS - b) ticks. 30 bits keep every tick an int32.
 TICK_BITS = 30
-ACTIVE_BLOCK = 1024  # particles per block of the active list's compaction
+ACTIVE_BLOCK = 128  # particles per block of the active list's compaction, and blocks per group
 COLUMN_ENTRIES = 1025  # the column kernel's table: F at R / h = k / (COLUMN_ENTRIES - 1)
 
 # the names shared source reads from here

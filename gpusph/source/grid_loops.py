@@ -15,7 +15,8 @@ particle order, and hence every sum, is reproducible.
 
 from .codegen import launch, loop, shared
 
-SCAN_BLOCK = 1024  # cells per block of the exclusive scan
+SCAN_BLOCK = 128  # cells per block of the exclusive scan, and blocks per group (a thread's chain of reads: on a
+# GPU each is a memory latency, so the chains are short and the levels two)
 CELL_TEST_MARGIN = 1.001  # relative: far above the round-off of a cell's edges, far below a cell
 
 
@@ -221,12 +222,12 @@ def row_pieces(x_i, radius, h_i, symmetric, level, row, span_y, span_z, cell_sta
     those axes (``cell_span``), row ``row`` the (row % width_y)-th y and (row // width_y)-th z of them.
 
     Particles are sorted by cell, cells by (z, y, x), so the cells of an x-row that overlap the sphere are one
-    contiguous range of particles: a pass reads a few long runs instead of 3^d short ones. An empty row (its
-    particle range is empty) costs two reads: on a level holding few particles most rows are. A row whose
-    (y, z) slab is farther than ``radius`` is skipped; the x-extent shrinks to the sphere's chord in that row.
-    On a periodic x axis a row wrapping around the box comes in two pieces (the second empty otherwise), both
-    from one chord. A ``symmetric`` walk (r < max(h_i, h_j): ``radius`` is the level's largest h) then trims
-    each piece (``piece_range``) where I_CELL_TEST is on."""
+    contiguous range of particles: a pass reads a few long runs instead of 3^d short ones. Where the grid has
+    several levels, an empty row (its particle range is empty) costs two reads: on a level holding few particles
+    most rows are. A row whose (y, z) slab is farther than ``radius`` is skipped; the x-extent shrinks to the
+    sphere's chord in that row. On a periodic x axis a row wrapping around the box comes in two pieces (the
+    second empty otherwise), both from one chord. A ``symmetric`` walk (r < max(h_i, h_j): ``radius`` is the
+    level's largest h) then trims each piece (``piece_range``) where I_CELL_TEST is on."""
     pieces = vec4i(0, 0, 0, 0)
     width_y = span_y[1] - span_y[0] + 1
     cell_y = span_y[0] + row % width_y
@@ -236,7 +237,11 @@ def row_pieces(x_i, radius, h_i, symmetric, level, row, span_y, span_z, cell_sta
     ny = iparams[I_NCELL_X + k + 1]
     nz = iparams[I_NCELL_X + k + 2]
     row_base = iparams[I_CELL_BASE + level] + (((cell_z + nz) % nz) * ny + (cell_y + ny) % ny) * nx
-    if cell_end[row_base + nx - 1] > cell_start[row_base]:
+    occupied = int(1)
+    if iparams[I_LEVELS] > 1:  # one grid's rows are seldom empty: there the test would only cost its reads
+        if cell_end[row_base + nx - 1] <= cell_start[row_base]:
+            occupied = 0
+    if occupied == 1:
         full_y = int(0)
         if width_y >= ny:
             full_y = 1
@@ -315,10 +320,11 @@ def scan_blocks(b, cell_count, cell_start, block_sum, iparams):
 
 
 @loop
-def exclusive_scan(block_sum, count):
-    """The exclusive prefix sum of the first ``count`` entries of an int array, in place; returns the total."""
+def exclusive_scan(block_sum, start, end):
+    """The exclusive prefix sum of block_sum[start:end], in place; returns the total (any int array of totals:
+    the argument is named like a field so that the compilers take it as an array)."""
     running = int(0)
-    for b in range(count):
+    for b in range(start, end):
         total = block_sum[b]
         block_sum[b] = running
         running += total
@@ -326,15 +332,23 @@ def exclusive_scan(block_sum, count):
 
 
 @launch(images=True)
-def scan_block_sums(k, block_sum, iparams):
-    """Counting sort, step 2b (one thread): exclusive scan of the block totals."""
-    exclusive_scan(block_sum, iparams[I_NSCAN_BLOCKS])
+def scan_block_groups(g, block_sum, group_sum, iparams):
+    """Counting sort, step 2b: exclusive scan of the block totals inside one group of SCAN_BLOCK blocks."""
+    start = g * SCAN_BLOCK
+    group_sum[g] = exclusive_scan(block_sum, start, fmin(start + SCAN_BLOCK, iparams[I_NSCAN_BLOCKS]))
 
 
 @launch(images=True)
-def scan_finish(c, cell_count, cell_start, cell_end, cell_fill, block_sum):
-    """Counting sort, step 2c: add the block offsets; [cell_start, cell_end) are a cell's particles."""
-    start = cell_start[c] + block_sum[c // SCAN_BLOCK]
+def scan_group_sums(k, group_sum, iparams):
+    """Counting sort, step 2c (one thread): exclusive scan of the group totals."""
+    exclusive_scan(group_sum, 0, iparams[I_NSCAN_GROUPS])
+
+
+@launch(images=True)
+def scan_finish(c, cell_count, cell_start, cell_end, cell_fill, block_sum, group_sum):
+    """Counting sort, step 2d: add the block's and the group's offsets; [cell_start, cell_end) are a cell's
+    particles."""
+    start = cell_start[c] + block_sum[c // SCAN_BLOCK] + group_sum[c // (SCAN_BLOCK * SCAN_BLOCK)]
     cell_start[c] = start
     cell_end[c] = start + cell_count[c]
     cell_fill[c] = 0

@@ -191,18 +191,26 @@ def count_active(b, tick_end, active_block, iparams):
 
 
 @launch(when="individual_steps")
-def scan_active(k, active_block, iparams):
-    """(One thread) the exclusive scan of the blocks' counts; the total after the last block."""
-    blocks = iparams[I_NACTIVE_BLOCKS]
-    active_block[blocks] = exclusive_scan(active_block, blocks)
+def scan_active_groups(g, active_block, active_group, iparams):
+    """The exclusive scan of the blocks' counts inside one group of ACTIVE_BLOCK blocks; the group's total."""
+    start = g * ACTIVE_BLOCK
+    active_group[g] = exclusive_scan(active_block, start, fmin(start + ACTIVE_BLOCK, iparams[I_NACTIVE_BLOCKS]))
 
 
 @launch(when="individual_steps")
-def list_active(b, tick_end, active_block, active_list, iparams):
-    """Block b writes its active particles' indices from its offset on, in particle order."""
+def scan_active(k, active_group, iparams):
+    """(One thread) the exclusive scan of the groups' totals; the total after the last group."""
+    groups = iparams[I_NACTIVE_GROUPS]
+    active_group[groups] = exclusive_scan(active_group, 0, groups)
+
+
+@launch(when="individual_steps")
+def list_active(b, tick_end, active_block, active_group, active_list, iparams):
+    """Block b writes its active particles' indices from its offset (its own and its group's) on, in particle
+    order."""
     start = b * ACTIVE_BLOCK
     end = fmin(start + ACTIVE_BLOCK, iparams[I_N])
-    slot = active_block[b]
+    slot = active_block[b] + active_group[b // ACTIVE_BLOCK]
     for i in range(start, end):
         if tick_end[i] == iparams[I_TICK]:
             active_list[slot] = i

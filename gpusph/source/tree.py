@@ -179,7 +179,7 @@ def tree_count_blocks(b, tree_key, tree_node, node_first, node_child, tree_block
 def tree_scan(t, tree_block, iparams):
     """The blocks' exclusive prefix sum (one thread); the next level's node count after the last block."""
     blocks = iparams[I_TREE_BLOCKS]
-    tree_block[blocks] = exclusive_scan(tree_block, blocks)
+    tree_block[blocks] = exclusive_scan(tree_block, 0, blocks)
 
 
 @launch
