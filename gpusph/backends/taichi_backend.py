@@ -28,6 +28,7 @@ from ..source import codegen, fields
 from .base import Backend, kernel_source
 
 _initialised_arch = None  # the arch Taichi was initialised for in this process
+F64_BLOCK = 64  # threads per block of a CUDA kernel in f64 (Taichi's default otherwise)
 
 
 def _import_taichi(device: str):
@@ -97,7 +98,12 @@ class TaichiBackend(Backend):
 
     def make_kernel(self, item: Callable, kinds: dict[str, str], namespace: dict, over: str | None = None) -> Callable:
         name = item.__name__ + ("_active_kernel" if over else "_kernel")
-        source = kernel_source(item, kinds, "    for {i} in range(n):\n", "        ", over=over, name=name)
+        head = "    for {i} in range(n):\n"
+        if self.device == "cuda" and self.precision == "f64":
+            # in f64 the passes hold so many registers that blocks of Taichi's default size leave part of an
+            # SM's register file unused; blocks of F64_BLOCK threads fill it closer (more warps resident)
+            head = f"    ti.loop_config(block_dim={F64_BLOCK})\n" + head
+        source = kernel_source(item, kinds, head, "        ", over=over, name=name)
         kernel = self.ti.kernel(codegen.exec_generated(source, namespace, name))
 
         fast = FastLaunch(self.ti, kernel) if self.fast_launch else None
