@@ -39,7 +39,7 @@ class ReductionTree:
             self.launches("combine", rows * SLOTS, source=source, target=target)
         rows, last = self.levels[-1]
         flat = self.backend.to_numpy(last).astype(np.float64)
-        return flat[: rows * fields.REDUCED_INDEX["N_REDUCED"]].reshape(rows, -1)
+        return flat[: rows * SLOTS].reshape(rows, -1)
 
     @staticmethod
     def merge(rows: np.ndarray) -> dict:
