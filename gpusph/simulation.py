@@ -394,7 +394,7 @@ class Simulation:
                 self.arrays[name] = be.array(f.kind, n if used else 1)
         self.arrays["active_block"] = be.array(table.INT, self.active_blocks if self.individual else 1)
         self.arrays["active_group"] = be.array(table.INT, self.active_groups + 1 if self.individual else 1)
-        self.arrays["woken"] = be.array(table.INT, 1)
+        self.arrays["raised"] = be.array(table.INT, 1)
         carried = {name: table.FIELDS[name].kind for name in table.carried(self.config)}
         self.grid = HashGrid(domain, be, self.launches, self.arrays, carried, n, parameters.cells_per_h,
                              reorder_templates(self.config) if self.individual else None)
@@ -414,7 +414,7 @@ class Simulation:
         self.thermal_limited_steps = 0  # steps whose length the thermal time step set
         self.floored_particle_steps = 0  # particles held by the energy floor, summed over steps
         self.updates = 0  # particle updates (density and force passes), summed over steps
-        self.woken = 0  # steps cut short by the time-step limiter's wake-up, summed over steps
+        self.raised = 0  # the time-step limiter's signals raised so far (the device counter "raised" as last read)
         self.output_state = None  # inside ``_drifted_to``: the run's own state (arrays, time, parameter row)
         self.skin = 0.0  # how far any particle may have drifted since the grid was built
         self.grid_h = 0.0  # the largest h the grid was built for
@@ -595,9 +595,9 @@ class Simulation:
         """After a limiter signal: a distributed run merges the signal its halo copies received into their
         owners' and hands the merged value back."""
 
-    def _any_woken(self, count: int) -> bool:
-        """Whether a wake-up round woke a particle (on any rank of a distributed run)."""
-        return count != self.woken
+    def _any_raised(self, count: int) -> bool:
+        """Whether the limiter's last signals raised a particle's (on any rank of a distributed run)."""
+        return count != self.raised
 
     def _after_density(self) -> None:
         """Between the two passes (a distributed run sends its halo copies their density-pass results here)."""
@@ -705,17 +705,16 @@ class Simulation:
         signal theirs, round after round, until no step is longer than the limit allows next to any other."""
         if self.parameters.limiter_factor == 0:
             return
-        woken = self.arrays["woken"]  # counts every particle ever woken: a round that adds none is the last
+        raised = self.arrays["raised"]  # counts every signal ever raised: signals that add none wake nobody
         self._launch_active("limiter_scatter", n_active)
-        self._merge_wake()
         for _ in range(MAX_WAKE_ROUNDS):
-            self.launches("wake", self.n)
-            count = int(self.backend.to_numpy(woken)[0])
-            if not self._any_woken(count):
-                return
-            self.woken = count
-            self.launches("limiter_scatter", self.n)
             self._merge_wake()
+            count = int(self.backend.to_numpy(raised)[0])
+            if not self._any_raised(count):
+                return
+            self.raised = count
+            self.launches("wake", self.n)
+            self.launches("limiter_scatter", self.n)
         raise SimulationError(f"the time-step limiter's wake-up did not settle in {MAX_WAKE_ROUNDS} rounds "
                               f"at t = {self.time:.6g}")
 
@@ -912,7 +911,7 @@ class Simulation:
     # restored from it continues to the bit as the uninterrupted one
     HOST_STATE = ("time", "step_count", "h_max", "h_min", "bbox", "reduced", "thermal_limits_next", "skin",
                   "grid_h", "grid_finest", "synchronised", "tick", "interval", "h_loops", "thermal_limited_steps",
-                  "floored_particle_steps", "updates", "woken", "grid_builds", "tree_builds")
+                  "floored_particle_steps", "updates", "raised", "grid_builds", "tree_builds")
 
     def state(self) -> tuple[dict[str, np.ndarray], dict]:
         """The run's state between two steps: every device array (host copies, in the run's precision) and
@@ -937,6 +936,9 @@ class Simulation:
         """Put back a ``state()`` of a run of the same setup, backend and precision."""
         if host["n"] != self.n or host["config"] != self.config.key():
             raise UserError("the checkpoint is of another run (its particles or configuration differ)")
+        missing = [name for name in self.HOST_STATE if name not in host]
+        if missing:
+            raise UserError(f"the checkpoint was written by another version of gpusph (it lacks {', '.join(missing)})")
         be = self.backend
         for name, values in arrays.items():
             current = self.arrays.get(name)

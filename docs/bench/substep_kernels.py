@@ -1,10 +1,10 @@
 """Each kernel's time per sub-step (every launch synchronised): Sedov 3D n = 32, individual steps, t = 0.002 to 0.02.
-Usage: python docs/bench/substep_kernels.py BACKEND   (CPU, f32)"""
+Usage: python docs/bench/substep_kernels.py BACKEND [KEY=VALUE ...]   (CPU, f32; the settings added to the scene's)"""
 import sys, time, collections
 from gpusph.run import build_scene
 from gpusph.simulation import Simulation
 backend = sys.argv[1]
-setup = build_scene("sedov", 3, 32, ["time_steps=individual"])[0]
+setup = build_scene("sedov", 3, 32, ["time_steps=individual"] + sys.argv[2:])[0]
 sim = Simulation(setup.particles, setup.domain, setup.parameters, backend=backend, device="cpu", precision="f32")
 sim.run(0.002)
 times, counts = collections.Counter(), collections.Counter()

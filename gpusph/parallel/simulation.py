@@ -223,8 +223,8 @@ class DistributedSimulation(Simulation):
     def _total(self, count: int) -> int:
         return int(self.comm.allreduce(count))
 
-    def _any_woken(self, count: int) -> bool:
-        return bool(self.comm.allreduce(count != self.woken, op=self._mpi.LOR))
+    def _any_raised(self, count: int) -> bool:
+        return bool(self.comm.allreduce(count != self.raised, op=self._mpi.LOR))
 
     def _merge_wake(self) -> None:
         """The limiter's signal to a particle is the largest bin of its active neighbours, on every rank:

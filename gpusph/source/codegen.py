@@ -8,7 +8,8 @@ once with a small vocabulary of names that each compiler binds to its own primit
     vec3(x, y, z)    a 3-vector of ``real``;  vec2i(a, b), vec4i(a, b, c, d) two and four ints
     sqrt, pow, exp, floor, fabs, fmin, fmax, dot, cross
     static(c)        compile-time branch elimination (``wp.static`` / ``ti.static``)
-    atomic_inc(a, k) returns a[k] and adds 1 to it (only the grid's counting sort uses it)
+    atomic_inc(a, k) returns a[k] and adds 1 to it (the grid's counting sort; the limiter's count of its
+                     signals, read only as changed or not)
     atomic_max(a, k, v) a[k] = max(a[k], v) on int32 (only the time-step limiter's wake-up uses it: the
                      result does not depend on the order)
 

@@ -112,8 +112,8 @@ FIELDS: dict[str, Field] = {
                             when="individual_steps", scratch=True),
     "wake_bin": Field(INT, FORCE, "individual time steps: the deepest bin of an active neighbour (the "
                       "limiter's wake-up)", when="individual_steps", scratch=True),
-    "woken": Field(INT, ACTIVITY, "steps the limiter's wake-up cut short (an int32 counter: a round that "
-                   "leaves it unchanged woke nobody)", size=OWN),
+    "raised": Field(INT, ACTIVITY, "the limiter's signals raised (an int32 counter: a round of signals that "
+                    "leaves it unchanged would wake nobody, and ends the wake-up)", size=OWN),
     "active_list": Field(INT, ACTIVITY, "indices of the active particles, in particle order"),
     "active_block": Field(INT, ACTIVITY, "active particles per block, then their exclusive scan inside the "
                           "block's group", size=PER_ACTIVE_BLOCK),

@@ -127,13 +127,15 @@ def close_and_open(i, vel, vel_pred, accel, thermal, thermal_pred, thermal_rate,
 
 @active
 @launch(when="individual_steps")
-def limiter_scatter(i, pos, h, time_bin, limiter_signal, wake_bin, cell_start, cell_end, cell_h_max, params,
-                    iparams):
+def limiter_scatter(i, pos, h, time_bin, limiter_signal, wake_bin, raised, cell_start, cell_end, cell_h_max,
+                    params, iparams):
     """The limiter's signal: an active particle gives its new bin to every neighbour (r_ij < max(h_i, h_j)),
     where ``open_step`` found it may matter. An integer maximum: whatever order the threads run in, the
     result is the same. Only a neighbour that ``wake`` may cut short (its bin more than I_BIN_LIMIT
     shallower) and that holds no deeper signal yet is written: the maximum is the same, with few atomics
-    (a stale read only lets a write through)."""
+    (a stale read only lets a write through). Each write counts in ``raised``: how many depends on the
+    threads' order, whether there was any does not (the first write to a neighbour always passes), and
+    without any the wake-up round would wake nobody."""
     if limiter_signal[i] == 1:
         x_i = pos[i]
         h_i = h[i]
@@ -145,16 +147,17 @@ def limiter_scatter(i, pos, h, time_bin, limiter_signal, wake_bin, cell_start, c
                 h_ij = fmax(h_i, h[j])
                 if dot(d, d) < h_ij * h_ij:
                     atomic_max(wake_bin, j, b_i)
+                    atomic_inc(raised, 0)
 
 
 @launch(when="individual_steps")
 def wake(i, pos, vel, accel, thermal, thermal_rate, time_bin, tick_begin, tick_end, wake_bin, limiter_signal,
-         woken, params, iparams):
+         params, iparams):
     """The wake-up (Durier & Dalla Vecchia 2012): a step more than I_BIN_LIMIT bins longer than an active
     neighbour's is cut to end at the first tick of the allowed bin to come; the opening kick over the part
     it will not take is taken back, and the drift made since with that part of the kick. A woken particle
-    signals its own neighbours in the next round (``Simulation`` repeats until nobody is woken), so the
-    limit holds between all neighbours after every sub-step. The signal is cleared."""
+    signals its own neighbours in the next round (``Simulation`` repeats until a round's signals raise
+    nobody's), so the limit holds between all neighbours after every sub-step. The signal is cleared."""
     target = wake_bin[i] - iparams[I_BIN_LIMIT]
     wake_bin[i] = 0
     signal = int(0)
@@ -173,7 +176,6 @@ def wake(i, pos, vel, accel, thermal, thermal_rate, time_bin, tick_begin, tick_e
             tick_end[i] = next_tick
         time_bin[i] = target  # the step now ends no later than one of this bin would
         signal = 1
-        atomic_inc(woken, 0)
     limiter_signal[i] = signal
 
 
