@@ -1,7 +1,7 @@
 """Each launch's time per step, every launch synchronised (so the times include each launch's host cost and
 its wait), on the uniform periodic box of `gpusph bench throughput` or on Sedov 3D with individual steps.
 Usage: python docs/bench/kernel_times.py BACKEND DEVICE PRECISION box N STEPS
-       python docs/bench/kernel_times.py BACKEND DEVICE PRECISION sedov N T_START T_END
+       python docs/bench/kernel_times.py BACKEND DEVICE PRECISION sedov N T_START T_END [KEY=VALUE ...]
 Prints one JSON line: the wall time per step (timed launches) and, per kernel, ms per step and launches per step."""
 import collections, json, sys, time
 from gpusph.bench.throughput import uniform_box
@@ -16,7 +16,7 @@ if scene == "box":
     advance = lambda: [sim.step(sim.last.dt_next) for _ in range(steps)]
     sim.step(sim.last.dt_next)
 else:
-    setup = build_scene("sedov", 3, n, ["time_steps=individual"])[0]
+    setup = build_scene("sedov", 3, n, ["time_steps=individual"] + sys.argv[8:])[0]
     sim = Simulation(setup.particles, setup.domain, setup.parameters, backend=backend, device=device,
                      precision=precision)
     sim.run(float(sys.argv[6]))

@@ -237,22 +237,23 @@ def row_pieces(x_i, radius, h_i, symmetric, level, row, span_y, span_z, cell_sta
     ny = iparams[I_NCELL_X + k + 1]
     nz = iparams[I_NCELL_X + k + 2]
     row_base = iparams[I_CELL_BASE + level] + (((cell_z + nz) % nz) * ny + (cell_y + ny) % ny) * nx
-    occupied = int(1)
-    if iparams[I_LEVELS] > 1:  # one grid's rows are seldom empty: there the test would only cost its reads
-        if cell_end[row_base + nx - 1] <= cell_start[row_base]:
-            occupied = 0
-    if occupied == 1:
-        full_y = int(0)
-        if width_y >= ny:
-            full_y = 1
-        full_z = int(0)
-        if span_z[1] - span_z[0] + 1 >= nz:
-            full_z = 1
-        dy = slab_distance(x_i[1], cell_y, 1, level, full_y, params)
-        dz = slab_distance(x_i[2], cell_z, 2, level, full_z, params)
-        yz2 = dy * dy + dz * dz
-        chord2 = radius * radius - yz2
-        if chord2 >= real(0.0):
+    full_y = int(0)
+    if width_y >= ny:
+        full_y = 1
+    full_z = int(0)
+    if span_z[1] - span_z[0] + 1 >= nz:
+        full_z = 1
+    dy = slab_distance(x_i[1], cell_y, 1, level, full_y, params)
+    dz = slab_distance(x_i[2], cell_z, 2, level, full_z, params)
+    yz2 = dy * dy + dz * dz
+    chord2 = radius * radius - yz2
+    # the rows of the (y, z) span outside the sphere's disc (a fifth of the square) are dropped before any read
+    if chord2 >= real(0.0):
+        occupied = int(1)
+        if iparams[I_LEVELS] > 1:  # one grid's rows are seldom empty: there the test would only cost its reads
+            if cell_end[row_base + nx - 1] <= cell_start[row_base]:
+                occupied = 0
+        if occupied == 1:
             span_x = cell_span(x_i[0], sqrt(chord2), 0, level, params, iparams)
             first = span_x[0]
             last = span_x[1]
