@@ -46,8 +46,11 @@ DEFAULT_N = {3: 32}
 SETTINGS = {"u": 0.05, "ic": "glass", "glass_tile": 0, "softening_spacing": 0.25, "reference_shells": 4000}
 # self-gravity by the tree; the softening is set from n (``softening_spacing`` times the uniform sphere's
 # spacing 2 / n) unless --set softening=... gives it. Courant 0.075, half the engine's default: the energy error
-# through the bounce is set by the time step (measured: docs/results.md, "Self-gravity")
-DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "gravity": "tree", "time_steps": "individual", "courant": 0.075}
+# through the bounce is set by the time step (measured: docs/results.md, "Self-gravity"); the energy formulation
+# conserves it better than the entropy formulation with individual steps (docs/results.md, "The formulation with
+# individual steps")
+DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "gravity": "tree", "time_steps": "individual", "courant": 0.075,
+                      "formulation": "energy"}
 GLASS_TILE = 8
 PROFILE_RANGE = (0.02, 1.0)
 REFERENCE_TIMES = (0.5, 0.8, 1.2, 2.0, 3.0)

@@ -8,7 +8,8 @@ set-ups) as specific energy u_i = E_i / m_i. The code's variable is the entropy 
 (gamma - 1) u / rho^(gamma - 1), so u has to be converted with the particle's SPH density: the scene solves
 the same constraint on the host for the heated particles (brute force, NumPy, the engine's cubic spline) and
 uses that density, so the initial thermal energy of the run is E plus the background to the h tolerance
-(1e-5) rather than to the glass's density scatter about 1.
+(1e-5) rather than to the glass's density scatter about 1. (The scene's default formulation, ``energy``,
+evolves u itself: the engine turns A back into u with the same density.)
 
 Initial conditions: a relaxed periodic glass tile (``ic=glass``, default; ``gpusph.scenes.glass``) repeated
 over the box, or a cubic lattice (``ic=lattice``). The reference is the similarity solution
@@ -51,8 +52,10 @@ SETTINGS = {"energy": 1.0, "rho": 1.0, "p_background": 1e-6, "ic": "glass", "gla
 # courant 0.075, half the engine's default: the run's total energy error scales as C^2 (docs/results.md,
 # "Taylor-Sedov comparison of formulations")
 # individual time steps: as accurate as the global step on the shock radius at a fraction of the particle updates
-# (measured: docs/results.md, "Individual time steps")
-DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "courant": 0.075, "time_steps": "individual"}
+# (measured: docs/results.md, "Individual time steps"); with them the energy formulation (grad-h, u integrated)
+# conserves the total energy better than the entropy formulation, at the same shock radius (docs/results.md,
+# "The formulation with individual steps")
+DEFAULT_PARAMETERS = {"gamma": 5.0 / 3.0, "courant": 0.075, "time_steps": "individual", "formulation": "energy"}
 GLASS_TILE = {2: 16, 3: 8}  # glass_tile = 0: these (particles per side of the periodic glass tile)
 
 
