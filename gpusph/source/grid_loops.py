@@ -271,6 +271,10 @@ def row_pieces(x_i, radius, h_i, symmetric, level, row, span_y, span_z, cell_sta
                 last_0 = nx - 1
                 last_1 = last - nx
             trim = symmetric * iparams[I_CELL_TEST]
+            if trim == 1 and h_i >= level_reach(level, params):
+                # no cell of this level holds a larger h than h_i: every cell the chord cuts reaches, the trim
+                # would drop none (and its reads are what a large-h particle's walk over a fine level waits on)
+                trim = 0
             head = piece_range(x_i[0], yz2, h_i, trim, first_0, last_0, row_base, level, cell_start, cell_end,
                                cell_h_max, params)
             tail = piece_range(x_i[0], yz2, h_i, trim, first_1, last_1, row_base, level, cell_start, cell_end,
