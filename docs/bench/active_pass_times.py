@@ -24,6 +24,15 @@ time_bin = be.to_numpy(arrays["time_bin"])
 deepest_first = np.argsort(-time_bin, kind="stable")
 
 
+def chosen_particles(selection, k):
+    """The k particles of a selection (their indices in the current particle order)."""
+    if selection == "deepest":
+        return deepest_first[:k]
+    if selection == "all":
+        return np.arange(sim.n)
+    return np.linspace(0, sim.n - 1, k).astype(np.int64)
+
+
 def timed(launch, repeats=None):
     launch()
     be.synchronize()
@@ -42,7 +51,7 @@ for selection in ("deepest", "spread"):
     for k in counts:
         if k > sim.n:
             continue
-        chosen = deepest_first[:k] if selection == "deepest" else np.linspace(0, sim.n - 1, k).astype(np.int64)
+        chosen = chosen_particles(selection, k)
         listed = saved.copy()
         listed[:k] = np.sort(chosen)
         be.copy_into(arrays["active_list"], listed)
@@ -60,8 +69,7 @@ for selection in ("deepest", "spread", "all"):
     for k in (counts if selection != "all" else [sim.n]):
         if k > sim.n:
             continue
-        chosen = (deepest_first[:k] if selection == "deepest" else np.arange(sim.n) if selection == "all"
-                  else np.linspace(0, sim.n - 1, k).astype(np.int64))
+        chosen = chosen_particles(selection, k)
         row = {"selection": selection, "k": k, "h_mean": float(h[chosen].mean()), "h_max": float(h[chosen].max())}
         for key in ("force", "candidates"):
             values = visited[key][ids[chosen]]
