@@ -21,7 +21,7 @@ from .physics import gravity as gravity_physics
 from .physics.cooling import COOLING_FUNCTIONS
 from .physics.formulations import NAMES as FORMULATIONS
 from .physics.formulations import formulation as formulation_module
-from .source import codegen, fields, grid_loops, images, integrate, passes, reduce, timebins, tree
+from .source import codegen, fields, grid_loops, images, integrate, lanes, passes, reduce, timebins, tree
 
 SOURCE_MODULES = (grid_loops, passes, integrate, timebins, reduce)
 GRAVITY_MODULES = (gravity_physics, tree)  # compiled in only where self-gravity is on
@@ -52,6 +52,7 @@ class KernelConfig:
     gravity: str = "none"  # self-gravity: none | direct | tree (gpusph.source.tree)
     images: bool = False  # an image maker's (gpusph.render.images): the grid and the pixels, no step
     distributed: bool = False  # one rank of an MPI run (gpusph.parallel): halo particles beside its own
+    walk_lanes: bool = False  # the force pass also with its walk dealt out to lanes (gpusph.source.lanes)
 
     @property
     def uses_gravity(self) -> bool:
@@ -241,7 +242,16 @@ def assemble(config: KernelConfig, primitives: dict, compile_function: Callable[
     add(reorder_item(config))
     for item in reorder_one_items(config):
         add(item)
+    if config.walk_lanes:
+        for item in lane_kernels():
+            for part in lanes.lane_items(item):
+                add(part)
     return namespace, items
+
+
+def lane_kernels() -> list[Callable]:
+    """The kernels also compiled with their walks dealt out to lanes (``lanes.lanes``)."""
+    return [f for f in codegen.shared_functions(SOURCE_MODULES) if getattr(f, "gpusph_lanes", False)]
 
 
 class Launches:

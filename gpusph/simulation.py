@@ -24,7 +24,8 @@ import numpy as np
 
 from . import backends as backends_pkg
 from .backends.base import Backend
-from .configuration import FORMULATIONS, GRAVITY, KernelConfig, Launches, compile_launches, reorder_templates
+from .configuration import (FORMULATIONS, GRAVITY, KernelConfig, Launches, compile_launches, lane_kernels,
+                            reorder_templates)
 from .errors import SimulationError, UserError
 from .gravity import GravityTree
 from .grid import Domain, GridPlan, HashGrid, level_count
@@ -37,6 +38,7 @@ from .io.snapshot import CONVENTIONS as SNAPSHOT_CONVENTIONS
 from .physics.viscosity import SWITCH_DEFAULTS, VISCOSITY_SWITCHES
 from .reduction import ReductionTree
 from .source import fields as table
+from .source import lanes
 
 
 THERMAL_COURANT = 0.25  # C_u of the thermal time step where a formulation evolves u
@@ -56,6 +58,11 @@ GRID_H_RANGE = 1.25
 # (measured in docs/results.md, "Neighbour search across a range of h"); on or off, every sum is the same to
 # the bit (it drops only cells that no pair reaches)
 CELL_TEST_H_RANGE = 2.0
+# a walk dealt out to lanes (gpusph.source.lanes): the lanes on a GPU where walk_lanes is 0, and the most
+# (particle, lane) threads a dealt-out pass runs (a few times the threads an H100 holds at once: beyond, one
+# thread per particle already fills the GPU)
+WALK_LANES_CUDA = 16
+LANE_THREADS = 2 ** 19
 # the longest Courant factor allowed: Sod 1D, the hardest scene, stays bounded up to it and blows up beyond
 # (docs/results.md, "Stability")
 COURANT_STABLE = 0.4
@@ -128,6 +135,10 @@ class Parameters:
     # individual steps: no step longer than this factor times a neighbour's (Saitoh & Makino 2009); a power
     # of two; 0: no limiter
     limiter_factor: int = _bounded(4, low=0, high=1024)
+    # individual steps: the threads each active particle's force-pass walk is dealt out to where few particles
+    # are active (at most LANE_THREADS threads in all; gpusph.source.lanes), its rows shared among them;
+    # 0: WALK_LANES_CUDA on a GPU, none on the CPU (whose threads are few); 1: none
+    walk_lanes: int = _bounded(0, low=0, high=64)
     # self-gravity: none | direct (summation over every pair: the reference, fast for small N on a GPU) |
     # tree (an octree with quadrupole moments, walked with the opening angle tree_opening)
     gravity: str = _bounded("none", choices=GRAVITY)
@@ -350,6 +361,11 @@ class Simulation:
         self.config = parameters.kernel_config(domain)
         if self.DISTRIBUTED:
             self.config = replace(self.config, distributed=True)
+        self.walk_lanes = parameters.walk_lanes or (WALK_LANES_CUDA if be.device == "cuda" else 1)
+        if not (self.config.individual_steps and not self.DISTRIBUTED):
+            self.walk_lanes = 1  # only a sub-step launches a pass over few particles
+        if self.walk_lanes > 1:
+            self.config = replace(self.config, walk_lanes=True)
         self.scheme = self.config.scheme  # the formulation's module
         self.host = host_binding(self.config)
         self.arrays: dict = {}  # every device array, by field name
@@ -395,6 +411,12 @@ class Simulation:
         self.arrays["active_block"] = be.array(table.INT, self.active_blocks if self.individual else 1)
         self.arrays["active_group"] = be.array(table.INT, self.active_groups + 1 if self.individual else 1)
         self.arrays["raised"] = be.array(table.INT, 1)
+        lane_slots = min(LANE_THREADS, n * self.walk_lanes) if self.walk_lanes > 1 else 1
+        rows.set_int(walk_lanes=self.walk_lanes, lane_slots=lane_slots)
+        counts = lanes.slot_counts(lane_kernels()) if self.walk_lanes > 1 else {}
+        for kind, name in lanes.LANE_ARRAYS.items():
+            self.arrays[name] = be.array(kind, max(1, counts.get(kind, 0) * lane_slots))
+        self.lane_slots = lane_slots
         carried = {name: table.FIELDS[name].kind for name in table.carried(self.config)}
         self.grid = HashGrid(domain, be, self.launches, self.arrays, carried, n, parameters.cells_per_h,
                              reorder_templates(self.config) if self.individual else None)
@@ -525,11 +547,16 @@ class Simulation:
         return int(self.backend.to_numpy(self.arrays["active_group"])[groups])
 
     def _launch_active(self, name: str, n_active: int) -> None:
-        """Kernel ``name`` for the active particles: over the active list, or over all when all are."""
+        """Kernel ``name`` for the active particles: over the active list, or over all when all are; a kernel
+        compiled with its walk dealt out to lanes, where the lanes' threads fit the lane arrays, so."""
         if n_active == self.n:
             self.launches(name, self.n)
         elif n_active > 0:
-            self.launches.active(name, n_active)
+            if n_active * self.walk_lanes <= self.lane_slots and name + lanes.LANES_SUFFIX in self.launches.kernels:
+                self.launches(name + lanes.LANES_SUFFIX, n_active * self.walk_lanes)
+                self.launches(name + lanes.FINISH_SUFFIX, n_active)
+            else:
+                self.launches.active(name, n_active)
 
     def _grid_kept(self) -> bool:
         """Whether the grid built earlier serves this sub-step (individual time steps only)."""

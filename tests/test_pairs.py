@@ -73,7 +73,7 @@ def test_pressure_term_is_its_equation(formulation):
         pair = phys.pressure_pair(0, 1, factor[0], factor[1], dw_i, dw_j, dw_mean, *arrays)
         expected = EQUATIONS[formulation](p, rho, f, dw_i, dw_j, hbar)
         assert pair == pytest.approx(expected, rel=1e-12)
-        heating = phys.add_pressure_heating(0.0, 1.0, factor[0], factor[1], dw_i, dw_mean)
+        heating = phys.pressure_heating(1.0, factor[0], factor[1], dw_i, dw_mean)
         assert heating == pytest.approx(HEATING[formulation](p, rho, f, dw_i, dw_j, hbar), rel=1e-12, abs=0.0)
 
 

@@ -1,11 +1,13 @@
 """The force pass over K active particles of a Sedov 3D state (individual steps): time per launch and per particle
 update against K, to see where a sub-step's pass stops costing in proportion to its active particles.
-Usage: python docs/bench/active_pass_times.py BACKEND DEVICE PRECISION N T K1,K2,... [KEY=VALUE ...]
+Usage: [LANES=L1,L2,...] python docs/bench/active_pass_times.py BACKEND DEVICE PRECISION N T K1,K2,... [KEY=VALUE ...]
 The state is the run's at time T; the K particles are those of the deepest time bins (a sub-step's active
 particles are of its deepest bins), ties in particle order, or K spread evenly over the particles (the cell
-order, so over the box). Prints one JSON line per (selection, K) and one for the pass over every particle, then
+order, so over the box), launched as a sub-step launches it (its walks dealt out to lanes where they fit:
+``walk_lanes=1`` for one thread per particle); LANES: the deepest selections again with each of these lane counts
+(the same compiled lane kernels, the count a run-time parameter). Prints one JSON line per (selection, K) and one for the pass over every particle, then
 for each the particles' smoothing lengths and the neighbours and candidates their walks visit (mean, largest)."""
-import json, sys, time
+import json, os, sys, time
 
 import numpy as np
 
@@ -55,10 +57,25 @@ for selection in ("deepest", "spread"):
         listed = saved.copy()
         listed[:k] = np.sort(chosen)
         be.copy_into(arrays["active_list"], listed)
-        seconds = timed(lambda: sim.launches.active("force_pass", k), repeats=20 if k < sim.n // 10 else 5)
+        seconds = timed(lambda: sim._launch_active("force_pass", k), repeats=20 if k < sim.n // 10 else 5)
         print(json.dumps({"backend": backend, "device": device, "precision": precision, "n": sim.n, "t": t_state,
-                          "selection": selection, "k": k, "bins": [int(time_bin[chosen].min()),
+                          "selection": selection, "k": k, "lanes": sim.walk_lanes if k * sim.walk_lanes <= sim.lane_slots
+                          else 1, "bins": [int(time_bin[chosen].min()),
                                                                     int(time_bin[chosen].max())],
+                          "ms": 1e3 * seconds, "us_per_update": 1e6 * seconds / k}), flush=True)
+for lanes in [int(x) for x in os.environ.get("LANES", "").split(",") if x] if sim.walk_lanes > 1 else []:
+    sim.walk_lanes = lanes
+    sim.rows.set_int(walk_lanes=lanes)
+    sim.rows.upload()
+    for k in counts:
+        if k > sim.n:
+            continue
+        listed = saved.copy()
+        listed[:k] = np.sort(chosen_particles("deepest", k))
+        be.copy_into(arrays["active_list"], listed)
+        seconds = timed(lambda: sim._launch_active("force_pass", k), repeats=20 if k < sim.n // 10 else 5)
+        print(json.dumps({"backend": backend, "device": device, "precision": precision, "n": sim.n, "t": t_state,
+                          "selection": "deepest", "k": k, "lanes": lanes if k * lanes <= sim.lane_slots else 1,
                           "ms": 1e3 * seconds, "us_per_update": 1e6 * seconds / k}), flush=True)
 be.copy_into(arrays["active_list"], saved)
 # what the walks of those particles visit (on a grid built anew for the same state; keyed by particle id)

@@ -166,19 +166,24 @@ BRUTE_FORCE_WALK = "brute-force"
 
 
 def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list, walk: str, tag: int,
-               levels: bool = True, skin: bool = True, symmetric: bool = False) -> ast.For | list:
+               levels: bool = True, skin: bool = True, symmetric: bool = False,
+               lane: ast.expr | None = None) -> ast.For | list:
     """The loops that visit every candidate j of the sphere (centre, radius): over the grid's levels (or its
     one level, ``levels`` off), each radius grown by P_WALK_SKIN where the grid is kept over sub-steps
     (``skin``). ``symmetric``: ``radius`` is h_i, the sphere on each level max(h_i, the level's largest h),
-    the cells that cannot hold a j with r_ij < max(h_i, h_j) left out at the ends of each row."""
+    the cells that cannot hold a j with r_ij < max(h_i, h_j) left out at the ends of each row. ``lane``: the
+    walk is one of I_WALK_LANES threads' share (``gpusph.source.lanes``): the rows of every level are dealt out
+    to the lanes in turn (the brute-force walk deals out the candidates), and this walk visits lane ``lane``'s."""
     if walk == BRUTE_FORCE_WALK:  # every particle is a candidate: iparams[I_N] of them
         template = f"for {ast.unparse(target)} in range(iparams[I_N]):\n    pass\n"
-        nest = ast.parse(template).body[0]
-        nest.body = body
-        return nest
-    level, row, part, pieces, reach, rows_y, rows_z, begin, end = (
+        if lane is not None:
+            template = (f"for {ast.unparse(target)} in range(iparams[I_N]):\n"
+                        f"    if {ast.unparse(target)} % iparams[I_WALK_LANES] == {ast.unparse(lane)}:\n"
+                        f"        pass\n")
+        return _fill(ast.parse(template).body, body)
+    level, row, part, pieces, reach, rows_y, rows_z, begin, end, dealt = (
         f"walk_{name}_{tag}" for name in ("level", "row", "part", "pieces", "radius", "rows_y", "rows_z", "begin",
-                                          "end"))
+                                          "end", "dealt"))
     c = ast.unparse(centre)
     h_i = ast.unparse(radius)
     if symmetric:
@@ -192,29 +197,46 @@ def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list,
         r = f"({r}) + params[P_WALK_SKIN]"
     # the (y, z) cells the sphere overlaps, once per level; per x-row its pieces (two where a periodic x axis
     # wraps the row), each one contiguous run of particles
+    row_body = (
+        f"{pieces} = row_pieces({c}, {reach}, {trim}{level}, {row}, {rows_y}, {rows_z}, cell_start, cell_end,"
+        f" {h_max_cells}, params, iparams)\n"
+        f"for {part} in range(1 + PERIODIC_X):\n"
+        f"    {begin} = int({pieces}[0])\n"
+        f"    {end} = int({pieces}[1])\n"
+        f"    if {part} == 1:\n"
+        f"        {begin} = {pieces}[2]\n"
+        f"        {end} = {pieces}[3]\n"
+        f"    for {ast.unparse(target)} in range({begin}, {end}):\n"
+        f"        pass\n"
+    )
+    if lane is not None:  # this lane's rows: every I_WALK_LANES-th, counted over the levels
+        row_body = (f"if {dealt} == {ast.unparse(lane)}:\n" + textwrap.indent(row_body, "    ")
+                    + f"{dealt} += 1\nif {dealt} == iparams[I_WALK_LANES]:\n    {dealt} = 0\n")
     rows = (
         f"{rows_y} = cell_span({c}[1], {reach}, 1, {level}, params, iparams)\n"
         f"{rows_z} = cell_span({c}[2], {reach}, 2, {level}, params, iparams)\n"
         f"for {row} in range(({rows_y}[1] - {rows_y}[0] + 1) * ({rows_z}[1] - {rows_z}[0] + 1)):\n"
-        f"    {pieces} = row_pieces({c}, {reach}, {trim}{level}, {row}, {rows_y}, {rows_z}, cell_start, cell_end,"
-        f" {h_max_cells}, params, iparams)\n"
-        f"    for {part} in range(1 + PERIODIC_X):\n"
-        f"        {begin} = int({pieces}[0])\n"
-        f"        {end} = int({pieces}[1])\n"
-        f"        if {part} == 1:\n"
-        f"            {begin} = {pieces}[2]\n"
-        f"            {end} = {pieces}[3]\n"
-        f"        for {ast.unparse(target)} in range({begin}, {end}):\n"
-        f"            pass\n"
+        + textwrap.indent(row_body, "    ")
     )
     if not levels:  # the single grid
-        nest = ast.parse(rows.replace(reach, r).replace(level, "0")).body
-        nest[2].body[1].body[3].body = body
-        return nest
-    template = f"for {level} in range(iparams[I_LEVELS]):\n    {reach} = {r}\n" + textwrap.indent(rows, "    ")
-    nest = ast.parse(template).body[0]
-    nest.body[3].body[1].body[3].body = body
-    return nest
+        template = rows.replace(reach, r).replace(level, "0")
+    else:
+        template = f"for {level} in range(iparams[I_LEVELS]):\n    {reach} = {r}\n" + textwrap.indent(rows, "    ")
+    if lane is not None:
+        template = f"{dealt} = int(0)\n" + template
+    nest = ast.parse(template).body
+    _fill(nest, body)
+    return nest if len(nest) > 1 else nest[0]
+
+
+def _fill(nest: list, body: list) -> list:
+    """Put the walk's body in the nest's one placeholder, the innermost loop (or test) whose body is ``pass``."""
+    holders = [node for statement in nest for node in ast.walk(statement) if isinstance(node, (ast.For, ast.If))
+               and len(node.body) == 1 and isinstance(node.body[0], ast.Pass)]
+    if len(holders) != 1:
+        raise AssertionError("a walk nest has one placeholder loop")
+    holders[0].body = body
+    return nest if len(nest) > 1 else nest[0]
 
 
 class _LevelReach(ast.NodeTransformer):
@@ -240,13 +262,15 @@ class _ExpandWalks(ast.NodeTransformer):
         call = node.iter
         if not (isinstance(call, ast.Call) and isinstance(call.func, ast.Name) and call.func.id in WALKS):
             return node
-        if len(call.args) != 2 or call.keywords or node.orelse:
-            raise SyntaxError(f"the neighbour walk is 'for j in {call.func.id}(centre, radius):' with no else")
+        lanes = [k for k in call.keywords if k.arg == "lane"]
+        if len(call.args) != 2 or len(lanes) != len(call.keywords) or node.orelse:
+            raise SyntaxError(f"the neighbour walk is 'for j in {call.func.id}(centre, radius):' (or with "
+                              "lane=...) with no else")
         self.count += 1
         symmetric = call.func.id == SYMMETRIC_WALK
         self.symmetric |= symmetric
         return _walk_nest(node.target, call.args[0], call.args[1], node.body, self.walk, self.count, self.levels,
-                          self.skin, symmetric)
+                          self.skin, symmetric, lanes[0].value if lanes else None)
 
 
 def expand_walks(f: Callable, walk: str = GRID_WALK, levels: bool = True, skin: bool = True) -> Callable:

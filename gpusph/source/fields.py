@@ -119,6 +119,10 @@ FIELDS: dict[str, Field] = {
                           "block's group", size=PER_ACTIVE_BLOCK),
     "active_group": Field(INT, ACTIVITY, "active particles per group of blocks, then their exclusive scan; the "
                           "total after the last group", size=PER_ACTIVE_GROUP),
+    "lane_real": Field(REAL, ACTIVITY, "a walk dealt out to lanes (gpusph.source.lanes): each lane's part of the "
+                       "real accumulators", size=OWN, when="walk_lanes"),
+    "lane_vec": Field(VEC, ACTIVITY, "and of the vector ones", size=OWN, when="walk_lanes"),
+    "lane_int": Field(INT, ACTIVITY, "and of the integer ones", size=OWN, when="walk_lanes"),
     "ghost": Field(INT, CARRIED, "a distributed run: 1 for a copy of another rank's particle (a halo particle: "
                    "a neighbour only, never updated here), 0 for the rank's own", when="distributed"),
     "grid_level": Field(INT, CARRIED, "the level of the grid the particle was placed in at the last build",
@@ -270,6 +274,8 @@ INT_PARAMETERS = (
     ("bin_limit", 1, "individual time steps: the most bins a particle may be shallower than a neighbour"),
     ("nactive_blocks", 1, "blocks of the active list's compaction"),
     ("nactive_groups", 1, "groups of blocks of the active list's compaction"),
+    ("walk_lanes", 1, "individual time steps: the threads a walk dealt out to lanes is shared by"),
+    ("lane_slots", 1, "the (particle, lane) slots of the lane arrays"),
     ("tree_leaf", 1, "self-gravity: a tree node of at most this many particles is a leaf"),
     ("tree_level", 1, "self-gravity: the tree level being built"),
     ("tree_level_start", 1, "self-gravity: its first node"),

@@ -4,10 +4,11 @@ Both passes are gathers (SWIFT's "nonsym" interactions): particle i visits its n
 its own outputs, so there are no atomics and every run is deterministic. Each reads like a scheme of SWIFT's
 hydro: per-particle set-up, the pair contribution inside ``for j in neighbours(x_i, radius):``, the
 per-particle end. The formulation's own part is bound by name (``end_density``, ``pressure_pair``,
-``add_pressure_heating``, ``thermal_rate_from_heating``: see ``gpusph.physics.formulations``).
+``pressure_heating``, ``thermal_rate_from_heating``: see ``gpusph.physics.formulations``).
 """
 
 from .codegen import active, launch, loop
+from .lanes import lanes
 
 # Non-dyadic float constants are named: the compilers bind module floats at float64 (a Warp literal is float32).
 H_EXPANSION = 1.26  # the h iteration's step up (2^(1/3)) while no upper bracket is known
@@ -159,6 +160,7 @@ def density_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure,
 
 
 # ------------------------------------------------------------------------------------------------ force
+@lanes
 @active
 @launch
 def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c_sound, force_factor, balsara,
@@ -195,7 +197,7 @@ def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c
     acc = vec3(real(0.0), real(0.0), real(0.0))
     heating = real(0.0)
     divergence = real(0.0)
-    v_signal_max = c_i + c_i
+    v_signal_max = real(c_i + c_i)
     search = fmax(h_i, params[P_H_MAX])  # every j with r_ij < max(h_i, h_j) lies within this
     search2 = search * search
     h_inv_i = real(1.0) / h_i
@@ -203,10 +205,10 @@ def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c
     deepest = int(0)
     shallowest = int(TICK_BITS + 1)
     compressed = real(0.0)  # Cullen & Dehnen's rho_i R_i = sum_j sign(div v_j) m_j W_ij, i itself included
-    v_signal_i = c_i
+    v_signal_i = real(c_i)
     laplace = real(0.0)
     alpha_cond_i = real(0.0)
-    visc_ngb = alpha_visc_i
+    visc_ngb = real(alpha_visc_i)
     if static(USE_CONDUCTION_SWITCH):
         alpha_cond_i = alpha_cond[i]
     if static(USE_CULLEN_DEHNEN):
@@ -231,7 +233,7 @@ def force_pass(i, pos, vel_pred, mass, thermal_pred, h, rho, grad_h, pressure, c
             m_j = mass[j]
             divergence -= m_j * w_ij * dw_i
             v_signal_max = fmax(v_signal_max, signal_velocity(c_i, c_j, w_ij))
-            heating = add_pressure_heating(heating, m_j * w_ij, factor_i, factor_j, dw_i, dw_mean)
+            heating += pressure_heating(m_j * w_ij, factor_i, factor_j, dw_i, dw_mean)
             if static(USE_VISCOSITY):
                 alpha_ij = alpha
                 if static(USE_ALPHA_SWITCH):

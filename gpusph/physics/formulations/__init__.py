@@ -13,7 +13,7 @@ module defines
     mean_kernel_gradient(r, h_i, h_j, dw_i, dw_j)   dW_bar/dr of the symmetrised kernel
     pressure_pair(i, j, ...)            the pressure part of the pair coefficient: a_i += -m_j pair r_ij / r,
                                         symmetric in i and j (momentum is conserved to round-off)
-    add_pressure_heating(heating, m_j w_ij, ...)   the adiabatic du_i/dt of the energy formulations
+    pressure_heating(m_j w_ij, ...)     the adiabatic du_i/dt of the energy formulations: a pair's term
     pressure_from_thermal, internal_energy_from_thermal, thermal_from_internal_energy,
     thermal_rate_from_heating           the equation of state in its thermal variable (``physics.eos``)
 
@@ -30,7 +30,7 @@ NAMES = ("entropy", "energy", "energy-hbar", "energy-wbar", "energy-asymmetric",
          "pressure-entropy")
 THERMAL_VARIABLES = ("entropy", "energy")
 INTERFACE = ("NAME", "THERMAL", "DESCRIPTION", "end_density", "predict_state", "mean_kernel_gradient", "pressure_pair",
-             "add_pressure_heating", "pressure_from_thermal", "internal_energy_from_thermal",
+             "pressure_heating", "pressure_from_thermal", "internal_energy_from_thermal",
              "thermal_from_internal_energy", "thermal_rate_from_heating")
 
 

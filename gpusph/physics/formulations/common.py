@@ -68,6 +68,6 @@ def classic_pressure_pair(i, j, factor_i, factor_j, dw_i, dw_j, dw_mean, mass, t
 
 # ---- the adiabatic heating of the thermal variable
 @shared
-def no_pressure_heating(heating, m_w, factor_i, factor_j, dw_i, dw_mean):
+def no_pressure_heating(m_w, factor_i, factor_j, dw_i, dw_mean):
     """A is constant in an adiabatic flow: nothing to add."""
-    return heating
+    return real(0.0)

@@ -21,6 +21,6 @@ DESCRIPTION = "energy: u evolved with the grad-h equations of Springel & Hernqui
 
 
 @shared
-def add_pressure_heating(heating, m_w, factor_i, factor_j, dw_i, dw_mean):
+def pressure_heating(m_w, factor_i, factor_j, dw_i, dw_mean):
     """du_i/dt += m_j w_ij f_i P_i/rho_i^2 dW_ij(h_i)/dr."""
-    return heating + m_w * (factor_i * dw_i)
+    return m_w * (factor_i * dw_i)

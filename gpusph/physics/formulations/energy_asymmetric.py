@@ -21,6 +21,6 @@ DESCRIPTION = "energy-asymmetric: classic SPH, u evolved, du_i/dt = P_i/rho_i^2 
 
 
 @shared
-def add_pressure_heating(heating, m_w, factor_i, factor_j, dw_i, dw_mean):
+def pressure_heating(m_w, factor_i, factor_j, dw_i, dw_mean):
     """du_i/dt += m_j w_ij P_i/rho_i^2 dW_bar/dr."""
-    return heating + m_w * (factor_i * dw_mean)
+    return m_w * (factor_i * dw_mean)

@@ -27,6 +27,6 @@ def mean_kernel_gradient(r, h_i, h_j, dw_i, dw_j):
 
 
 @shared
-def add_pressure_heating(heating, m_w, factor_i, factor_j, dw_i, dw_mean):
+def pressure_heating(m_w, factor_i, factor_j, dw_i, dw_mean):
     """du_i/dt += m_j w_ij (P_i/rho_i^2 + P_j/rho_j^2)/2 dW_bar/dr (symmetric)."""
-    return heating + m_w * (real(0.5) * (factor_i + factor_j) * dw_mean)
+    return m_w * (real(0.5) * (factor_i + factor_j) * dw_mean)

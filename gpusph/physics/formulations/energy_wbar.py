@@ -13,7 +13,7 @@ from .common import classic_pressure_pair as pressure_pair
 from .common import mass_density_end as end_density
 from .common import mass_density_predict as predict_state
 from .common import kernel_average_gradient as mean_kernel_gradient
-from .energy_hbar import add_pressure_heating
+from .energy_hbar import pressure_heating
 
 NAME = "energy-wbar"
 THERMAL = "energy"

@@ -14,7 +14,7 @@ from .common import classic_pressure_pair as pressure_pair
 from .common import kernel_average_gradient as mean_kernel_gradient
 from .common import mass_density_end as end_density
 from .common import mass_density_predict as predict_state
-from .common import no_pressure_heating as add_pressure_heating
+from .common import no_pressure_heating as pressure_heating
 
 NAME = "entropy-wbar"
 THERMAL = "entropy"

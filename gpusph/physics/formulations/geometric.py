@@ -31,6 +31,6 @@ def pressure_pair(i, j, factor_i, factor_j, dw_i, dw_j, dw_mean, mass, thermal_p
 
 
 @shared
-def add_pressure_heating(heating, m_w, factor_i, factor_j, dw_i, dw_mean):
+def pressure_heating(m_w, factor_i, factor_j, dw_i, dw_mean):
     """du_i/dt += m_j w_ij sqrt(P_i P_j)/(rho_i rho_j) dW_bar/dr."""
-    return heating + m_w * (factor_i * factor_j * dw_mean)
+    return m_w * (factor_i * factor_j * dw_mean)

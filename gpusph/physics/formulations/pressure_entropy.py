@@ -21,7 +21,7 @@ from ..eos import entropy_rate_from_heating as thermal_rate_from_heating
 from ..eos import internal_energy_from_entropy as internal_energy_from_thermal
 from ..eos import pressure_from_entropy as pressure_from_thermal
 from .common import kernel_average_gradient as mean_kernel_gradient
-from .common import no_pressure_heating as add_pressure_heating
+from .common import no_pressure_heating as pressure_heating
 
 NAME = "pressure-entropy"
 THERMAL = "entropy"
