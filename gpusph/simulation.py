@@ -58,11 +58,10 @@ GRID_H_RANGE = 1.25
 # (measured in docs/results.md, "Neighbour search across a range of h"); on or off, every sum is the same to
 # the bit (it drops only cells that no pair reaches)
 CELL_TEST_H_RANGE = 2.0
-# a walk dealt out to lanes (gpusph.source.lanes): the lanes on a GPU where walk_lanes is 0, and the most
-# (particle, lane) threads a dealt-out pass runs (a few times the threads an H100 holds at once: beyond, one
-# thread per particle already fills the GPU)
+# a walk dealt out to lanes (gpusph.source.lanes): the lanes of Warp on a GPU where walk_lanes is 0, and the
+# most (particle, lane) threads a dealt-out pass runs (beyond, one thread per particle is as fast: docs/results.md)
 WALK_LANES_CUDA = 16
-LANE_THREADS = 2 ** 19
+LANE_THREADS = 2 ** 18
 # the longest Courant factor allowed: Sod 1D, the hardest scene, stays bounded up to it and blows up beyond
 # (docs/results.md, "Stability")
 COURANT_STABLE = 0.4
@@ -137,7 +136,8 @@ class Parameters:
     limiter_factor: int = _bounded(4, low=0, high=1024)
     # individual steps: the threads each active particle's force-pass walk is dealt out to where few particles
     # are active (at most LANE_THREADS threads in all; gpusph.source.lanes), its rows shared among them;
-    # 0: WALK_LANES_CUDA on a GPU, none on the CPU (whose threads are few); 1: none
+    # 0: WALK_LANES_CUDA with Warp on a GPU, none with Taichi there (measured slower) or on the CPU (whose
+    # threads are few); 1: none
     walk_lanes: int = _bounded(0, low=0, high=64)
     # self-gravity: none | direct (summation over every pair: the reference, fast for small N on a GPU) |
     # tree (an octree with quadrupole moments, walked with the opening angle tree_opening)
@@ -361,7 +361,7 @@ class Simulation:
         self.config = parameters.kernel_config(domain)
         if self.DISTRIBUTED:
             self.config = replace(self.config, distributed=True)
-        self.walk_lanes = parameters.walk_lanes or (WALK_LANES_CUDA if be.device == "cuda" else 1)
+        self.walk_lanes = parameters.walk_lanes or (WALK_LANES_CUDA if (be.device, be.name) == ("cuda", "warp") else 1)
         if not (self.config.individual_steps and not self.DISTRIBUTED):
             self.walk_lanes = 1  # only a sub-step launches a pass over few particles
         if self.walk_lanes > 1:
