@@ -181,14 +181,14 @@ def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list,
                         f"    if {ast.unparse(target)} % iparams[I_WALK_LANES] == {ast.unparse(lane)}:\n"
                         f"        pass\n")
         return _fill(ast.parse(template).body, body)
-    level, row, part, pieces, reach, rows_y, rows_z, begin, end, dealt = (
+    level, row, part, pieces, reach, rows_y, rows_z, begin, end, dealt, trims = (
         f"walk_{name}_{tag}" for name in ("level", "row", "part", "pieces", "radius", "rows_y", "rows_z", "begin",
-                                          "end", "dealt"))
+                                          "end", "dealt", "trims"))
     c = ast.unparse(centre)
     h_i = ast.unparse(radius)
     if symmetric:
         radius = ast.parse(f"fmax({h_i}, LEVEL_REACH)", mode="eval").body
-    trim = f"{h_i}, 1, " if symmetric else "real(0.0), 0, "
+    trim = f"{h_i}, {trims}, " if symmetric else "real(0.0), 0, "
     h_max_cells = "cell_h_max" if symmetric else "cell_start"  # the plain walk's is never read
     # the radius on each level (LEVEL_REACH: that level's largest h), and as much farther as particles may
     # have drifted since the grid was built (P_WALK_SKIN)
@@ -212,7 +212,12 @@ def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list,
     if lane is not None:  # this lane's rows: every I_WALK_LANES-th, counted over the levels
         row_body = (f"if {dealt} == {ast.unparse(lane)}:\n" + textwrap.indent(row_body, "    ")
                     + f"{dealt} += 1\nif {dealt} == iparams[I_WALK_LANES]:\n    {dealt} = 0\n")
-    rows = (
+    # a symmetric walk trims each row's ends to the cells whose largest h reaches x_i where the cell test is
+    # on, and not on a level whose largest h is at most h_i (every cell the chord cuts reaches there): decided
+    # once per level
+    level_test = (f"{trims} = int(iparams[I_CELL_TEST])\nif {h_i} >= level_reach({level}, params):\n    {trims} = 0\n"
+                  if symmetric else "")
+    rows = level_test + (
         f"{rows_y} = cell_span({c}[1], {reach}, 1, {level}, params, iparams)\n"
         f"{rows_z} = cell_span({c}[2], {reach}, 2, {level}, params, iparams)\n"
         f"for {row} in range(({rows_y}[1] - {rows_y}[0] + 1) * ({rows_z}[1] - {rows_z}[0] + 1)):\n"

@@ -215,7 +215,7 @@ def piece_range(x, yz2, h_i, symmetric, first, last, row_base, level, cell_start
 
 
 @loop
-def row_pieces(x_i, radius, h_i, symmetric, level, row, span_y, span_z, cell_start, cell_end, cell_h_max, params,
+def row_pieces(x_i, radius, h_i, trim, level, row, span_y, span_z, cell_start, cell_end, cell_h_max, params,
                iparams):
     """Particles [begin, end) of the pieces of x-row ``row`` of a level that may lie within ``radius`` of x_i,
     as (begin_0, end_0, begin_1, end_1); ``span_y``, ``span_z``: the level's cells the sphere overlaps on
@@ -226,8 +226,9 @@ def row_pieces(x_i, radius, h_i, symmetric, level, row, span_y, span_z, cell_sta
     several levels, an empty row (its particle range is empty) costs two reads: on a level holding few particles
     most rows are. A row whose (y, z) slab is farther than ``radius`` is skipped; the x-extent shrinks to the
     sphere's chord in that row. On a periodic x axis a row wrapping around the box comes in two pieces (the
-    second empty otherwise), both from one chord. A ``symmetric`` walk (r < max(h_i, h_j): ``radius`` is the
-    level's largest h) then trims each piece (``piece_range``) where I_CELL_TEST is on."""
+    second empty otherwise), both from one chord. Where ``trim`` is 1 (a symmetric walk, r < max(h_i, h_j), with
+    I_CELL_TEST on and h_i under the level's largest h: the walk decides it once per level) each piece is then
+    trimmed to the cells whose largest h may reach x_i (``piece_range``)."""
     pieces = vec4i(0, 0, 0, 0)
     width_y = span_y[1] - span_y[0] + 1
     cell_y = span_y[0] + row % width_y
@@ -270,11 +271,6 @@ def row_pieces(x_i, radius, h_i, symmetric, level, row, span_y, span_z, cell_sta
             elif last > nx - 1:
                 last_0 = nx - 1
                 last_1 = last - nx
-            trim = symmetric * iparams[I_CELL_TEST]
-            if trim == 1 and h_i >= level_reach(level, params):
-                # no cell of this level holds a larger h than h_i: every cell the chord cuts reaches, the trim
-                # would drop none (and its reads are what a large-h particle's walk over a fine level waits on)
-                trim = 0
             head = piece_range(x_i[0], yz2, h_i, trim, first_0, last_0, row_base, level, cell_start, cell_end,
                                cell_h_max, params)
             tail = piece_range(x_i[0], yz2, h_i, trim, first_1, last_1, row_base, level, cell_start, cell_end,
