@@ -546,14 +546,22 @@ class Simulation:
         self.launches("list_active", blocks)
         return int(self.backend.to_numpy(self.arrays["active_group"])[groups])
 
+    def lanes_of(self, name: str, n_active: int) -> int:
+        """The lanes kernel ``name``'s walks are dealt out to over ``n_active`` of the active list: the run's
+        where the kernel is compiled so and the lanes' threads fit the lane arrays, else 1 (one thread each)."""
+        if name + lanes.LANES_SUFFIX in self.launches.kernels and n_active * self.walk_lanes <= self.lane_slots:
+            return self.walk_lanes
+        return 1
+
     def _launch_active(self, name: str, n_active: int) -> None:
-        """Kernel ``name`` for the active particles: over the active list, or over all when all are; a kernel
-        compiled with its walk dealt out to lanes, where the lanes' threads fit the lane arrays, so."""
+        """Kernel ``name`` for the active particles: over the active list (its walks dealt out to lanes where
+        ``lanes_of`` says so), or over all when all are."""
         if n_active == self.n:
             self.launches(name, self.n)
         elif n_active > 0:
-            if n_active * self.walk_lanes <= self.lane_slots and name + lanes.LANES_SUFFIX in self.launches.kernels:
-                self.launches(name + lanes.LANES_SUFFIX, n_active * self.walk_lanes)
+            dealt = self.lanes_of(name, n_active)
+            if dealt > 1:
+                self.launches(name + lanes.LANES_SUFFIX, n_active * dealt)
                 self.launches(name + lanes.FINISH_SUFFIX, n_active)
             else:
                 self.launches.active(name, n_active)

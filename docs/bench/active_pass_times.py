@@ -46,37 +46,33 @@ def timed(launch, repeats=None):
     return (time.perf_counter() - start) / repeats
 
 
+def time_pass(selection, k):
+    """The force pass over the k particles of a selection, launched as a sub-step launches it; one JSON line."""
+    chosen = chosen_particles(selection, k)
+    listed = saved.copy()
+    listed[:k] = np.sort(chosen)
+    be.copy_into(arrays["active_list"], listed)
+    seconds = timed(lambda: sim._launch_active("force_pass", k), repeats=20 if k < sim.n // 10 else 5)
+    print(json.dumps({"backend": backend, "device": device, "precision": precision, "n": sim.n, "t": t_state,
+                      "selection": selection, "k": k, "lanes": sim.lanes_of("force_pass", k),
+                      "bins": [int(time_bin[chosen].min()), int(time_bin[chosen].max())], "ms": 1e3 * seconds,
+                      "us_per_update": 1e6 * seconds / k}), flush=True)
+
+
 whole = timed(lambda: sim.launches("force_pass", sim.n))
 print(json.dumps({"backend": backend, "device": device, "precision": precision, "n": sim.n, "t": t_state,
                   "selection": "all", "k": sim.n, "ms": 1e3 * whole, "us_per_update": 1e6 * whole / sim.n}))
 for selection in ("deepest", "spread"):
     for k in counts:
-        if k > sim.n:
-            continue
-        chosen = chosen_particles(selection, k)
-        listed = saved.copy()
-        listed[:k] = np.sort(chosen)
-        be.copy_into(arrays["active_list"], listed)
-        seconds = timed(lambda: sim._launch_active("force_pass", k), repeats=20 if k < sim.n // 10 else 5)
-        print(json.dumps({"backend": backend, "device": device, "precision": precision, "n": sim.n, "t": t_state,
-                          "selection": selection, "k": k, "lanes": sim.walk_lanes if k * sim.walk_lanes <= sim.lane_slots
-                          else 1, "bins": [int(time_bin[chosen].min()),
-                                                                    int(time_bin[chosen].max())],
-                          "ms": 1e3 * seconds, "us_per_update": 1e6 * seconds / k}), flush=True)
+        if k <= sim.n:
+            time_pass(selection, k)
 for lanes in [int(x) for x in os.environ.get("LANES", "").split(",") if x] if sim.walk_lanes > 1 else []:
     sim.walk_lanes = lanes
     sim.rows.set_int(walk_lanes=lanes)
     sim.rows.upload()
     for k in counts:
-        if k > sim.n:
-            continue
-        listed = saved.copy()
-        listed[:k] = np.sort(chosen_particles("deepest", k))
-        be.copy_into(arrays["active_list"], listed)
-        seconds = timed(lambda: sim._launch_active("force_pass", k), repeats=20 if k < sim.n // 10 else 5)
-        print(json.dumps({"backend": backend, "device": device, "precision": precision, "n": sim.n, "t": t_state,
-                          "selection": "deepest", "k": k, "lanes": lanes if k * lanes <= sim.lane_slots else 1,
-                          "ms": 1e3 * seconds, "us_per_update": 1e6 * seconds / k}), flush=True)
+        if k <= sim.n:
+            time_pass("deepest", k)
 be.copy_into(arrays["active_list"], saved)
 # what the walks of those particles visit (on a grid built anew for the same state; keyed by particle id)
 ids = be.to_numpy(arrays["ids"])

@@ -229,9 +229,7 @@ def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list,
         template = f"for {level} in range(iparams[I_LEVELS]):\n    {reach} = {r}\n" + textwrap.indent(rows, "    ")
     if lane is not None:
         template = f"{dealt} = int(0)\n" + template
-    nest = ast.parse(template).body
-    _fill(nest, body)
-    return nest if len(nest) > 1 else nest[0]
+    return _fill(ast.parse(template).body, body)
 
 
 def _fill(nest: list, body: list) -> list:
