@@ -5,7 +5,7 @@ linear theory, for the smooth McNally et al. (2012) layers and the sharp Agertz 
     python demos/kh.py --interface smooth --n 128
     python demos/kh.py --device cuda --precision f32 --n 256 512
 
-The mode amplitude M(t) (McNally et al. eq. 6-9) is measured every 0.05 in memory (the run's metric
+The mode amplitude M(t) (McNally et al. eq. 6-9) is measured every 0.05 (``--snap-every``) in memory (the run's metric
 history); writes
 demos/output/kh_2d/kh_growth.png (M(t) of every run with 0.01 exp(sigma t) of the linear theory, and the
 density of each run at the end), kh_growth.json (the curves and fitted rates) and kh_particles.png (the last
@@ -51,6 +51,8 @@ def main(argv=None) -> int:
     parser.add_argument("--device", default=None, choices=("cpu", "cuda"))
     parser.add_argument("--precision", default="f64", choices=("f32", "f64"))
     parser.add_argument("--t-end", type=float, default=None)
+    parser.add_argument("--snap-every", type=float, default=0.05,
+                        help="interval of the mode-amplitude samples (the growth rate's fit points)")
     parser.add_argument("--set", dest="settings", action="append", default=[], metavar="KEY=VALUE")
     parser.add_argument("--snapshots", action="store_true", help="keep every run's snapshots")
     parser.add_argument("--out", default=None, help="output directory (default demos/output/kh_2d)")
@@ -68,7 +70,7 @@ def main(argv=None) -> int:
                     out = os.path.join(root, name) if args.snapshots else None
                     settings = [f"interface={interface}", f"conduction={conduction}", *args.settings]
                     summary = run_scene("kh", dim=2, n=n, backend=args.backend, device=args.device,
-                                        precision=args.precision, t_end=args.t_end, out=out, snap_every=0.05,
+                                        precision=args.precision, t_end=args.t_end, out=out, snap_every=args.snap_every,
                                         settings=settings, progress=False)
                     times = np.array([t for t, _ in summary["history"]])
                     amplitudes = np.array([m["mode_amplitude"] for _, m in summary["history"]])

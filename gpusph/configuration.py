@@ -261,14 +261,21 @@ class Launches:
     def __init__(self, kernels: dict[str, tuple[Callable, tuple[str, ...]]], arrays: dict):
         self.kernels = kernels
         self.arrays = arrays
+        self.bound: dict[str, tuple[Callable, tuple[str, ...]]] = {}  # name -> this caller's launch, arguments
 
     def __call__(self, name: str, n: int, **given) -> None:
-        compiled = self.kernels.get(name)
-        if compiled is None:
-            raise RuntimeError(f"kernel '{name}' is not compiled in this configuration (its launch's 'when')")
-        kernel, arguments = compiled
+        bound = self.bound.get(name)
+        if bound is None:
+            compiled = self.kernels.get(name)
+            if compiled is None:
+                raise RuntimeError(f"kernel '{name}' is not compiled in this configuration (its launch's 'when')")
+            kernel, arguments = compiled
+            # a backend may replay a launch recorded for this caller (Warp: ``RecordedLaunch``)
+            recorder = getattr(kernel, "recorder", None)
+            bound = self.bound[name] = (recorder() if recorder else kernel), arguments
+        launch, arguments = bound
         arrays = self.arrays
-        kernel(n, *[given[a] if a in given else arrays[a] for a in arguments])
+        launch(n, *[given[a] if a in given else arrays[a] for a in arguments])
 
     def active(self, name: str, n_active: int, **given) -> None:
         """Launch ``name`` for the first ``n_active`` particles of the active list only (``codegen.active``)."""

@@ -37,6 +37,8 @@ class WarpBackend(Backend):
         self.real = wp.float64 if precision == "f64" else wp.float32
         self.vec = wp.vec3d if precision == "f64" else wp.vec3f
         self._types = {fields.REAL: self.real, fields.VEC: self.vec, fields.INT: wp.int32}
+        # GPUSPH_WARP_LAUNCH=plain: every launch through wp.launch, which packs every argument anew
+        self.recorded_launch = os.environ.get("GPUSPH_WARP_LAUNCH", "recorded") != "plain"
 
     def primitives(self) -> dict[str, Any]:
         wp = self.wp
@@ -85,6 +87,8 @@ class WarpBackend(Backend):
             if n > 0:
                 wp.launch(kernel, dim=n, inputs=[n, *arrays], device=device)
 
+        # each caller's own recorded launch (gpusph.configuration.Launches asks once per kernel and run)
+        launch.recorder = lambda: RecordedLaunch(wp, kernel, device) if self.recorded_launch else launch
         return launch
 
     def array(self, kind: str, n: int) -> Any:
@@ -111,3 +115,44 @@ class WarpBackend(Backend):
     def nbytes(self, array: Any) -> int:
         return int(array.capacity)
 
+
+class RecordedLaunch:
+    """One caller's launches of a kernel replayed from recorded ``wp.Launch`` commands (``wp.launch(...,
+    record_cmd=True)``): ``wp.launch`` packs and checks all ~40 of a pass's arguments at every launch, which on a
+    GPU sub-step of few active particles costs more host time than the kernel takes on the device. A command
+    is kept for each of the last few sets of arrays the kernel was launched with (a grid build swaps the
+    carried arrays with their spares, so the sets alternate), and a replay packs only n again where it
+    changed; beyond ``SETS`` sets the oldest command is reused with the arrays that differ packed again. The
+    commands hold the caller's arrays (``gpusph.configuration.Launches`` keeps one ``RecordedLaunch`` per
+    kernel and run, so they go with the run)."""
+
+    SETS = 4
+
+    def __init__(self, wp, kernel, device):
+        self.wp, self.kernel, self.device = wp, kernel, device
+        self.commands: dict[tuple, list] = {}  # ids of the arrays -> [command, its n, the arrays]
+
+    def __call__(self, n: int, *arrays) -> None:
+        if n <= 0:
+            return
+        key = tuple(map(id, arrays))  # the entry holds the arrays: their ids stay theirs while it lives
+        entry = self.commands.get(key)
+        if entry is None:
+            if len(self.commands) < self.SETS:
+                command = self.wp.launch(self.kernel, dim=n, inputs=[n, *arrays], device=self.device,
+                                         record_cmd=True)
+                entry = [command, n, list(arrays)]
+            else:
+                entry = self.commands.pop(next(iter(self.commands)))
+                command, held = entry[0], entry[2]
+                for k, array in enumerate(arrays):
+                    if array is not held[k]:
+                        command.set_param_at_index(k + 1, array)
+                        held[k] = array
+            self.commands[key] = entry
+        command = entry[0]
+        if n != entry[1]:
+            command.set_dim(n)
+            command.set_param_at_index(0, n)
+            entry[1] = n
+        command.launch()
