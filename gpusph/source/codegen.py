@@ -181,9 +181,9 @@ def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list,
                         f"    if {ast.unparse(target)} % iparams[I_WALK_LANES] == {ast.unparse(lane)}:\n"
                         f"        pass\n")
         return _fill(ast.parse(template).body, body)
-    level, row, part, pieces, reach, rows_y, rows_z, begin, end, dealt, trims = (
-        f"walk_{name}_{tag}" for name in ("level", "row", "part", "pieces", "radius", "rows_y", "rows_z", "begin",
-                                          "end", "dealt", "trims"))
+    level, cell_y, cell_z, part, pieces, reach, rows_y, rows_z, begin, end, dealt, trims, edges = (
+        f"walk_{name}_{tag}" for name in ("level", "cell_y", "cell_z", "part", "pieces", "radius", "rows_y",
+                                          "rows_z", "begin", "end", "dealt", "trims", "edges"))
     c = ast.unparse(centre)
     h_i = ast.unparse(radius)
     if symmetric:
@@ -198,8 +198,8 @@ def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list,
     # the (y, z) cells the sphere overlaps, once per level; per x-row its pieces (two where a periodic x axis
     # wraps the row), each one contiguous run of particles
     row_body = (
-        f"{pieces} = row_pieces({c}, {reach}, {trim}{level}, {row}, {rows_y}, {rows_z}, cell_start, cell_end,"
-        f" {h_max_cells}, params, iparams)\n"
+        f"{pieces} = row_pieces({c}, {reach}, {trim}{level}, {cell_y}, {cell_z}, {rows_y}, {rows_z}, {edges},"
+        f" cell_start, cell_end, {h_max_cells}, params, iparams)\n"
         f"for {part} in range(1 + PERIODIC_X):\n"
         f"    {begin} = int({pieces}[0])\n"
         f"    {end} = int({pieces}[1])\n"
@@ -217,11 +217,15 @@ def _walk_nest(target: ast.expr, centre: ast.expr, radius: ast.expr, body: list,
     # once per level
     level_test = (f"{trims} = int(iparams[I_CELL_TEST])\nif {h_i} >= level_reach({level}, params):\n    {trims} = 0\n"
                   if symmetric else "")
+    # the level's cell lengths, once per level: a row's geometry then needs no division
+    cell_lengths = ", ".join(f"real(1.0) / params[P_INV_CELL_X + 3 * {level} + {axis}]" for axis in range(3))
     rows = level_test + (
+        f"{edges} = vec3({cell_lengths})\n"
         f"{rows_y} = cell_span({c}[1], {reach}, 1, {level}, params, iparams)\n"
         f"{rows_z} = cell_span({c}[2], {reach}, 2, {level}, params, iparams)\n"
-        f"for {row} in range(({rows_y}[1] - {rows_y}[0] + 1) * ({rows_z}[1] - {rows_z}[0] + 1)):\n"
-        + textwrap.indent(row_body, "    ")
+        f"for {cell_z} in range({rows_z}[0], {rows_z}[1] + 1):\n"
+        f"    for {cell_y} in range({rows_y}[0], {rows_y}[1] + 1):\n"
+        + textwrap.indent(row_body, "        ")
     )
     if not levels:  # the single grid
         template = rows.replace(reach, r).replace(level, "0")

@@ -146,13 +146,12 @@ def cell_span(x, radius, axis, level, params, iparams):
 
 
 @shared
-def slab_distance(x, cell, axis, level, full, params):
-    """Distance from coordinate x to the slab of (unwrapped) cell ``cell`` on an axis of a level; 0 if inside
-    or if the axis is visited whole (``full``)."""
+def slab_distance(x, cell, axis, level, full, edge, params):
+    """Distance from coordinate x to the slab of (unwrapped) cell ``cell`` on an axis of a level, whose cells
+    are ``edge`` long there; 0 if inside or if the axis is visited whole (``full``)."""
     distance = real(0.0)
     if full == 0:
         k = 3 * level + axis
-        edge = real(1.0) / params[P_INV_CELL_X + k]
         lower = params[P_LO_X + k] + real(cell) * edge
         if x < lower:
             distance = lower - x
@@ -162,14 +161,13 @@ def slab_distance(x, cell, axis, level, full, params):
 
 
 @shared
-def cell_reaches(x, yz2, h_i, h_cell, cell, level, params):
+def cell_reaches(x, yz2, h_i, h_cell, cell, level, edge, params):
     """Whether a particle of a cell (x-index ``cell`` of a level, its row's (y, z) slab at squared distance
     yz2) may lie within max(h_i, h_cell) of x, h_cell the largest h in the cell, so that r < max(h_i, h_j)
     may hold: SWIFT's pair test of a cell's h_max. The nearest periodic image of the cell on a periodic x
     axis; the radius grown by the walk's skin (particles drifted since the build) and by a relative margin
-    that round-off of the cell geometry cannot cross."""
+    that round-off of the cell geometry cannot cross. ``edge``: the level's cell length on x."""
     k = 3 * level
-    edge = real(1.0) / params[P_INV_CELL_X + k]
     d = x - (params[P_LO_X + k] + (real(cell) + real(0.5)) * edge)
     if static(PERIODIC_X):
         d = minimum_image(d, params[P_BOX_X])
@@ -179,7 +177,7 @@ def cell_reaches(x, yz2, h_i, h_cell, cell, level, params):
 
 
 @loop
-def reaching_cell(x, yz2, h_i, start, stop, step, row_base, level, cell_h_max, params):
+def reaching_cell(x, yz2, h_i, start, stop, step, row_base, level, edge, cell_h_max, params):
     """The first cell of a row from ``start`` towards ``stop`` (by ``step``, +1 or -1) that ``cell_reaches``;
     one past ``stop`` if none does."""
     c = start
@@ -187,7 +185,7 @@ def reaching_cell(x, yz2, h_i, start, stop, step, row_base, level, cell_h_max, p
     while moving == 1:
         if (c - stop) * step > 0:
             moving = 0
-        elif cell_reaches(x, yz2, h_i, real(cell_h_max[row_base + c]), c, level, params):
+        elif cell_reaches(x, yz2, h_i, real(cell_h_max[row_base + c]), c, level, edge, params):
             moving = 0
         else:
             c += step
@@ -195,7 +193,8 @@ def reaching_cell(x, yz2, h_i, start, stop, step, row_base, level, cell_h_max, p
 
 
 @loop
-def piece_range(x, yz2, h_i, symmetric, first, last, row_base, level, cell_start, cell_end, cell_h_max, params):
+def piece_range(x, yz2, h_i, symmetric, first, last, row_base, level, edge, cell_start, cell_end, cell_h_max,
+                params):
     """Particles [begin, end) of the cells first..last of one x-row (its first cell at ``row_base``); a
     ``symmetric`` walk first drops the cells at either end where no particle can be close enough
     (``cell_reaches`` with the cells' largest h, ``cell_h_max``, the row's (y, z) slab at squared distance
@@ -206,8 +205,8 @@ def piece_range(x, yz2, h_i, symmetric, first, last, row_base, level, cell_start
     hi = int(last)
     if hi >= lo:
         if symmetric == 1:
-            lo = reaching_cell(x, yz2, h_i, first, last, 1, row_base, level, cell_h_max, params)
-            hi = reaching_cell(x, yz2, h_i, last, lo, -1, row_base, level, cell_h_max, params)
+            lo = reaching_cell(x, yz2, h_i, first, last, 1, row_base, level, edge, cell_h_max, params)
+            hi = reaching_cell(x, yz2, h_i, last, lo, -1, row_base, level, edge, cell_h_max, params)
         if hi >= lo:
             begin = cell_start[row_base + lo]
             end = cell_end[row_base + hi]
@@ -215,11 +214,12 @@ def piece_range(x, yz2, h_i, symmetric, first, last, row_base, level, cell_start
 
 
 @loop
-def row_pieces(x_i, radius, h_i, trim, level, row, span_y, span_z, cell_start, cell_end, cell_h_max, params,
-               iparams):
-    """Particles [begin, end) of the pieces of x-row ``row`` of a level that may lie within ``radius`` of x_i,
-    as (begin_0, end_0, begin_1, end_1); ``span_y``, ``span_z``: the level's cells the sphere overlaps on
-    those axes (``cell_span``), row ``row`` the (row % width_y)-th y and (row // width_y)-th z of them.
+def row_pieces(x_i, radius, h_i, trim, level, cell_y, cell_z, span_y, span_z, edges, cell_start, cell_end,
+               cell_h_max, params, iparams):
+    """Particles [begin, end) of the pieces of the x-row (``cell_y``, ``cell_z``) (unwrapped cells of
+    ``span_y``, ``span_z``, the level's cells the sphere overlaps on those axes: ``cell_span``) of a level that
+    may lie within ``radius`` of x_i, as (begin_0, end_0, begin_1, end_1); ``edges``: the level's cell lengths
+    (computed once per level by the walk, as is the row's place: no division per row).
 
     Particles are sorted by cell, cells by (z, y, x), so the cells of an x-row that overlap the sphere are one
     contiguous range of particles: a pass reads a few long runs instead of 3^d short ones. Where the grid has
@@ -230,22 +230,30 @@ def row_pieces(x_i, radius, h_i, trim, level, row, span_y, span_z, cell_start, c
     I_CELL_TEST on and h_i under the level's largest h: the walk decides it once per level) each piece is then
     trimmed to the cells whose largest h may reach x_i (``piece_range``)."""
     pieces = vec4i(0, 0, 0, 0)
-    width_y = span_y[1] - span_y[0] + 1
-    cell_y = span_y[0] + row % width_y
-    cell_z = span_z[0] + row // width_y
     k = 3 * level
     nx = iparams[I_NCELL_X + k]
     ny = iparams[I_NCELL_X + k + 1]
     nz = iparams[I_NCELL_X + k + 2]
-    row_base = iparams[I_CELL_BASE + level] + (((cell_z + nz) % nz) * ny + (cell_y + ny) % ny) * nx
+    # a periodic span's cells lie in [-n, 2n): one period added or taken off wraps them
+    wrapped_y = cell_y
+    if wrapped_y < 0:
+        wrapped_y += ny
+    elif wrapped_y >= ny:
+        wrapped_y -= ny
+    wrapped_z = cell_z
+    if wrapped_z < 0:
+        wrapped_z += nz
+    elif wrapped_z >= nz:
+        wrapped_z -= nz
+    row_base = iparams[I_CELL_BASE + level] + (wrapped_z * ny + wrapped_y) * nx
     full_y = int(0)
-    if width_y >= ny:
+    if span_y[1] - span_y[0] + 1 >= ny:
         full_y = 1
     full_z = int(0)
     if span_z[1] - span_z[0] + 1 >= nz:
         full_z = 1
-    dy = slab_distance(x_i[1], cell_y, 1, level, full_y, params)
-    dz = slab_distance(x_i[2], cell_z, 2, level, full_z, params)
+    dy = slab_distance(x_i[1], cell_y, 1, level, full_y, edges[1], params)
+    dz = slab_distance(x_i[2], cell_z, 2, level, full_z, edges[2], params)
     yz2 = dy * dy + dz * dz
     chord2 = radius * radius - yz2
     # the rows of the (y, z) span outside the sphere's disc (a fifth of the square) are dropped before any read
@@ -271,10 +279,10 @@ def row_pieces(x_i, radius, h_i, trim, level, row, span_y, span_z, cell_start, c
             elif last > nx - 1:
                 last_0 = nx - 1
                 last_1 = last - nx
-            head = piece_range(x_i[0], yz2, h_i, trim, first_0, last_0, row_base, level, cell_start, cell_end,
-                               cell_h_max, params)
-            tail = piece_range(x_i[0], yz2, h_i, trim, first_1, last_1, row_base, level, cell_start, cell_end,
-                               cell_h_max, params)
+            head = piece_range(x_i[0], yz2, h_i, trim, first_0, last_0, row_base, level, edges[0], cell_start,
+                               cell_end, cell_h_max, params)
+            tail = piece_range(x_i[0], yz2, h_i, trim, first_1, last_1, row_base, level, edges[0], cell_start,
+                               cell_end, cell_h_max, params)
             pieces = vec4i(head[0], head[1], tail[0], tail[1])
     return pieces
 
