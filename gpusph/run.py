@@ -321,9 +321,6 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
                 if row["step"] <= sim.step_count]
         snapshots = list(resumed[2]["snapshots"])
     record.update(dim=dim, n=n, settings=list(settings), snap_every=snap_every)
-    if out:
-        write_json(os.path.join(out, MARKER), {**record, "status": "running"})
-        atomic_write_text(os.path.join(out, CONFIG_NAME), resolved_config(record, prepared[3]))
     last_checkpoint = [wallclock.perf_counter()]
 
     # the time of the last output: with individual time steps a checkpoint written at an output between two
@@ -387,14 +384,21 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
             checkpoint()
             raise cause
 
-    if not resumed:
-        on_output(sim)
-    output_times = np.arange(1, int(np.floor(t_end / snap_every + 1e-9)) + 1) * snap_every
-    output_times = output_times[output_times > output_done[0]]
-    loop_start, compared_before = wallclock.perf_counter(), comparing_s
     try:
-        with stop:
-            sim.run(t_end, output_times=output_times, on_output=on_output, on_step=on_step, max_steps=max_steps)
+        # Ctrl-C and SIGTERM are taken at the end of a step from before the record says "running" until the
+        # last record is written (a scheduler's stop leaves a checkpoint or a finished run, never a process
+        # killed mid-run or mid-write); the record comes before the first snapshot, so that the directory is
+        # known as a gpusph run's before anything else is written there
+        stop.__enter__()
+        if out:
+            write_json(os.path.join(out, MARKER), {**record, "status": "running"})
+            atomic_write_text(os.path.join(out, CONFIG_NAME), resolved_config(record, prepared[3]))
+        if not resumed:
+            on_output(sim)
+        output_times = np.arange(1, int(np.floor(t_end / snap_every + 1e-9)) + 1) * snap_every
+        output_times = output_times[output_times > output_done[0]]
+        loop_start, compared_before = wallclock.perf_counter(), comparing_s
+        sim.run(t_end, output_times=output_times, on_output=on_output, on_step=on_step, max_steps=max_steps)
     except BaseException as error:  # the record says so (and the last whole step's time), no row is lost
         if sim.last.step > rows[-1]["step"]:  # the step the blow-up guard stopped at
             rows.append(sim.last.row())
@@ -404,39 +408,42 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
             write_json(os.path.join(out, MARKER), {**record, "status": status, "error": str(error) or status,
                                                    "time": rows[-1]["time"], "snapshots": snapshots})
         raise
-    sim.backend.synchronize()
-    loop_time = wallclock.perf_counter() - loop_start - (comparing_s - compared_before)
-    bar.close()
-    if sim.time < t_end:  # stopped by max_steps: keep the last state too (and a checkpoint to resume from)
-        on_output(sim)
-    initial, final = sim.initial, sim.last
-    scale = max(abs(initial.e_tot), 1e-300)
-    # with self-gravity and individual time steps an inactive particle's potential is that of its last step:
-    # the total energy is only the current one where every particle is active (the synchronisation points)
-    current = [row for row in rows if not (sim.config.uses_gravity and sim.individual) or row["active"] == sim.n]
-    summary = {
-        **record, "steps": sim.step_count, "time": sim.time, "startup_s": startup, "loop_s": loop_time,
-        "particle_updates": sim.updates, "updates_per_particle": sim.updates / sim.particle_count,
-        # particle updates (density and force passes) per second: particle-steps/s with the global step
-        "particle_steps_per_s": sim.updates / loop_time if loop_time > 0 else None,
-        "energy_error": (final.e_tot - initial.e_tot) / scale,
-        "max_energy_error": max((abs(row["E_tot"] - initial.e_tot) for row in current), default=0.0) / scale,
-        "thermal_limited_steps": sim.thermal_limited_steps, "floored_particle_steps": sim.floored_particle_steps,
-        "momentum": list(final.momentum), "snapshots": snapshots,
-    }
-    summary["warnings"] = [f"the total energy changed by {summary['energy_error']:.2g} of its initial value "
-                           f"(above {ENERGY_WARNING:g}): the time steps may be too long for the scheme (lower "
-                           f"--set courant, now {setup.parameters.courant:g})"] if (
-        abs(summary["energy_error"]) > ENERGY_WARNING and sim.config.cooling == "none") else []
-    if setup.compare is not None and history:
-        summary["metrics"] = history[-1][1]  # on_output ran at the final time
-        summary["history"] = history
-    if comm is not None:
-        summary.update(rank=comm.Get_rank(), exchange_s=dict(sim.exchange_times), exchanges=sim.exchanges,
-                       rebalances=sim.decomposition.rebalances, halo_retries=sim.halo_retries,
-                       halo_rows=sim.n - sim.n_own, own_rows=sim.n_own)
-    if out:
-        write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
-        write_json(os.path.join(out, MARKER), {**summary, "status": "finished"})
-    final = fetched["data"] if fetched.get("time") == sim.time else sim.particles()
-    return RunResult(summary, final)
+    else:
+        sim.backend.synchronize()
+        loop_time = wallclock.perf_counter() - loop_start - (comparing_s - compared_before)
+        bar.close()
+        if sim.time < t_end:  # stopped by max_steps: keep the last state too (and a checkpoint to resume from)
+            on_output(sim)
+        initial, final = sim.initial, sim.last
+        scale = max(abs(initial.e_tot), 1e-300)
+        # with self-gravity and individual time steps an inactive particle's potential is that of its last step:
+        # the total energy is only the current one where every particle is active (the synchronisation points)
+        current = [row for row in rows if not (sim.config.uses_gravity and sim.individual) or row["active"] == sim.n]
+        summary = {
+            **record, "steps": sim.step_count, "time": sim.time, "startup_s": startup, "loop_s": loop_time,
+            "particle_updates": sim.updates, "updates_per_particle": sim.updates / sim.particle_count,
+            # particle updates (density and force passes) per second: particle-steps/s with the global step
+            "particle_steps_per_s": sim.updates / loop_time if loop_time > 0 else None,
+            "energy_error": (final.e_tot - initial.e_tot) / scale,
+            "max_energy_error": max((abs(row["E_tot"] - initial.e_tot) for row in current), default=0.0) / scale,
+            "thermal_limited_steps": sim.thermal_limited_steps, "floored_particle_steps": sim.floored_particle_steps,
+            "momentum": list(final.momentum), "snapshots": snapshots,
+        }
+        summary["warnings"] = [f"the total energy changed by {summary['energy_error']:.2g} of its initial value "
+                               f"(above {ENERGY_WARNING:g}): the time steps may be too long for the scheme (lower "
+                               f"--set courant, now {setup.parameters.courant:g})"] if (
+            abs(summary["energy_error"]) > ENERGY_WARNING and sim.config.cooling == "none") else []
+        if setup.compare is not None and history:
+            summary["metrics"] = history[-1][1]  # on_output ran at the final time
+            summary["history"] = history
+        if comm is not None:
+            summary.update(rank=comm.Get_rank(), exchange_s=dict(sim.exchange_times), exchanges=sim.exchanges,
+                           rebalances=sim.decomposition.rebalances, halo_retries=sim.halo_retries,
+                           halo_rows=sim.n - sim.n_own, own_rows=sim.n_own)
+        if out:
+            write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
+            write_json(os.path.join(out, MARKER), {**summary, "status": "finished"})
+        final = fetched["data"] if fetched.get("time") == sim.time else sim.particles()
+        return RunResult(summary, final)
+    finally:
+        stop.__exit__()

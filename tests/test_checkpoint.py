@@ -70,12 +70,14 @@ def test_a_stop_file_or_sigterm_checkpoints_at_the_end_of_the_step(tmp_path):
     signalled, reference = tmp_path / "signalled", tmp_path / "reference"
     process = subprocess.Popen([sys.executable, "-m", "gpusph", "run", *longer, "--out", str(signalled)],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    marker = signalled / "gpusph_run.json"  # the run has started (its record says "running") ...
+    # the record says "running" once the run takes stops at the end of a step (and until its last record is
+    # written); the signal then comes early in a loop of over a second, not after it in the process's exit
+    marker = signalled / "gpusph_run.json"
     for _ in range(600):
         if marker.exists() or process.poll() is not None:
             break
         time.sleep(0.1)
-    time.sleep(1.0)  # ... and is stepping
+    time.sleep(0.2)
     process.send_signal(signal.SIGTERM)
     _, err = process.communicate(timeout=300)
     assert process.returncode in (143, 0) and "Traceback" not in err, err  # 0: it ended before the signal
