@@ -5,8 +5,8 @@ linear theory, for the smooth McNally et al. (2012) layers and the sharp Agertz 
     python demos/kh.py --interface smooth --n 128
     python demos/kh.py --device cuda --precision f32 --n 256 512
 
-The mode amplitude M(t) (McNally et al. eq. 6-9) is measured every 0.05 (``--snap-every``) in memory (the run's metric
-history); writes
+The mode amplitude M(t) (McNally et al. eq. 6-9) is measured every 0.05 (``--snap-every``) in memory (the
+run's metric history); writes
 demos/output/kh_2d/kh_growth.png (M(t) of every run with 0.01 exp(sigma t) of the linear theory, and the
 density of each run at the end), kh_growth.json (the curves and fitted rates) and kh_particles.png (the last
 run's particles); ``--snapshots`` also keeps each run's HDF5 snapshots in kh_2d/<setup>_<conduction>_n<N>/.

@@ -384,31 +384,30 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
             checkpoint()
             raise cause
 
-    try:
-        # Ctrl-C and SIGTERM are taken at the end of a step from before the record says "running" until the
-        # last record is written (a scheduler's stop leaves a checkpoint or a finished run, never a process
-        # killed mid-run or mid-write); the record comes before the first snapshot, so that the directory is
-        # known as a gpusph run's before anything else is written there
-        stop.__enter__()
-        if out:
-            write_json(os.path.join(out, MARKER), {**record, "status": "running"})
-            atomic_write_text(os.path.join(out, CONFIG_NAME), resolved_config(record, prepared[3]))
-        if not resumed:
-            on_output(sim)
-        output_times = np.arange(1, int(np.floor(t_end / snap_every + 1e-9)) + 1) * snap_every
-        output_times = output_times[output_times > output_done[0]]
-        loop_start, compared_before = wallclock.perf_counter(), comparing_s
-        sim.run(t_end, output_times=output_times, on_output=on_output, on_step=on_step, max_steps=max_steps)
-    except BaseException as error:  # the record says so (and the last whole step's time), no row is lost
-        if sim.last.step > rows[-1]["step"]:  # the step the blow-up guard stopped at
-            rows.append(sim.last.row())
-        if out:
-            write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
-            status = "interrupted" if isinstance(error, KeyboardInterrupt) else "failed"
-            write_json(os.path.join(out, MARKER), {**record, "status": status, "error": str(error) or status,
-                                                   "time": rows[-1]["time"], "snapshots": snapshots})
-        raise
-    else:
+    # Ctrl-C and SIGTERM are taken at the end of a step from before the record says "running" until the
+    # last record is written (a scheduler's stop leaves a checkpoint or a finished run, never a process
+    # killed mid-run or mid-write); the record comes before the first snapshot, so that the directory is
+    # known as a gpusph run's before anything else is written there
+    with stop:
+        try:
+            if out:
+                write_json(os.path.join(out, MARKER), {**record, "status": "running"})
+                atomic_write_text(os.path.join(out, CONFIG_NAME), resolved_config(record, prepared[3]))
+            if not resumed:
+                on_output(sim)
+            output_times = np.arange(1, int(np.floor(t_end / snap_every + 1e-9)) + 1) * snap_every
+            output_times = output_times[output_times > output_done[0]]
+            loop_start, compared_before = wallclock.perf_counter(), comparing_s
+            sim.run(t_end, output_times=output_times, on_output=on_output, on_step=on_step, max_steps=max_steps)
+        except BaseException as error:  # the record says so (and the last whole step's time), no row is lost
+            if sim.last.step > rows[-1]["step"]:  # the step the blow-up guard stopped at
+                rows.append(sim.last.row())
+            if out:
+                write_diagnostics(os.path.join(out, "diagnostics.csv"), rows)
+                status = "interrupted" if isinstance(error, KeyboardInterrupt) else "failed"
+                write_json(os.path.join(out, MARKER), {**record, "status": status, "error": str(error) or status,
+                                                       "time": rows[-1]["time"], "snapshots": snapshots})
+            raise
         sim.backend.synchronize()
         loop_time = wallclock.perf_counter() - loop_start - (comparing_s - compared_before)
         bar.close()
@@ -445,5 +444,3 @@ def _run_scene(scene, dim, n, backend, device, precision, t_end, out, snap_every
             write_json(os.path.join(out, MARKER), {**summary, "status": "finished"})
         final = fetched["data"] if fetched.get("time") == sim.time else sim.particles()
         return RunResult(summary, final)
-    finally:
-        stop.__exit__()

@@ -23,13 +23,18 @@ def cuda_available() -> bool:
         return False
 
 
+def require_device(device: str) -> str:
+    """``device``, or a clean skip where it is CUDA and there is no GPU."""
+    if device == "cuda" and not cuda_available():
+        pytest.skip("no CUDA device")
+    return device
+
+
 @pytest.fixture(params=TARGETS, ids=[f"{b}-{d}" for b, d in TARGETS])
 def target(request):
     """(backend, device) for a test; CUDA targets skip cleanly without a GPU."""
     backend, device = request.param
-    if device == "cuda" and not cuda_available():
-        pytest.skip("no CUDA device")
-    return backend, device
+    return backend, require_device(device)
 
 
 @pytest.fixture(params=["warp", "taichi"])

@@ -2,9 +2,10 @@
 default; ``GPUSPH_WARP_LAUNCH=plain`` packs every argument anew through ``wp.launch``).
 
 A command is kept for each of the last few sets of arrays a kernel was launched with and only n (or, past
-those sets, the arrays that differ) packed again, so a replay must see every change: the size of the active list from one sub-step to the next, the arrays a grid build swaps (each build
-reorders the particles into spare arrays), and the arrays of another run in the same process, which shares the
-compiled kernels. Each is checked against the plain launch path to the bit.
+those sets, the arrays that differ) packed again, so a replay must see every change: the size of the active
+list from one sub-step to the next, the arrays a grid build swaps (each build reorders the particles into spare
+arrays), and the arrays of another run in the same process, which shares the compiled kernels. Each is checked
+against the plain launch path to the bit.
 """
 
 import numpy as np
@@ -15,6 +16,7 @@ from gpusph.backends import make_backend
 from gpusph.backends.warp_backend import RecordedLaunch
 from gpusph.run import build_scene
 
+from conftest import DEVICES, require_device
 from helpers import by_id
 
 
@@ -23,13 +25,10 @@ def _sedov(device, n=16):
     return Simulation(setup.particles, setup.domain, setup.parameters, backend="warp", device=device, precision="f64")
 
 
-@pytest.fixture(params=["cpu", "cuda"])
+@pytest.fixture(params=DEVICES)
 def device(request):
-    from conftest import DEVICES, cuda_available
-
-    if request.param not in DEVICES or (request.param == "cuda" and not cuda_available()):
-        pytest.skip("no CUDA device" if request.param == "cuda" else "device not selected")
-    return request.param
+    """Warp's devices of the test run (GPUSPH_TEST_DEVICES); CUDA skips cleanly without a GPU."""
+    return require_device(request.param)
 
 
 def _with_launch_path(device, recorded, run):
@@ -48,6 +47,7 @@ def test_recorded_launches_give_the_plain_launches_bits(device, sets, monkeypatc
     after recorded launches equals the state after plain ones to the bit, with a command kept for each set of
     arrays and with one command whose changed arrays are packed again at every swap."""
     monkeypatch.setattr(RecordedLaunch, "SETS", sets)
+
     def run():
         sim = _sedov(device)
         sim.run(0.008)

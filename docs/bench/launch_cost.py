@@ -13,15 +13,13 @@ repeat = int(sys.argv[6]) if len(sys.argv) > 6 else 200
 setup = build_scene("sedov", 3, n, ["time_steps=individual"])[0]
 sim = Simulation(setup.particles, setup.domain, setup.parameters, backend=backend, device=device, precision="f32")
 sim.run(t)
-names = ["force_pass_active", "density_pass_active", "close_and_open_active", "drift", "reduce", "count_active",
-         "scan_active"]
 sizes = {"force_pass_active": k, "density_pass_active": k, "close_and_open_active": k, "drift": sim.n,
          "reduce": sim.reduction.blocks, "count_active": sim.active_blocks, "scan_active": 1}
 result = {"backend": backend, "device": device, "n": sim.n, "t": t, "k": k,
           "launch_path": os.environ.get("GPUSPH_WARP_LAUNCH" if backend == "warp" else "GPUSPH_TAICHI_LAUNCH",
                                         "default"), "us_per_launch": {}}
 be = sim.backend
-for name in names:
+for name in sizes:  # threads of each kernel timed
     if name not in sim.launches.kernels:
         continue
     for _ in range(3):
