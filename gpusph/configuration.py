@@ -11,6 +11,8 @@ backends and the NumPy binding (``gpusph.host``) both come through here.
 
 from __future__ import annotations
 
+import contextlib
+
 import hashlib
 from dataclasses import astuple, dataclass
 from typing import Any, Callable
@@ -262,6 +264,23 @@ class Launches:
         self.kernels = kernels
         self.arrays = arrays
         self.bound: dict[str, tuple[Callable, tuple[str, ...]]] = {}  # name -> this caller's launch, arguments
+        self.collected: list | None = None  # inside ``collecting``: the launches made, not yet run
+
+    @contextlib.contextmanager
+    def collecting(self, collect: bool = True):
+        """Inside, every launch is collected instead of made, as (launch, n, arrays) in order, with the arrays
+        bound when it was asked for: a sequence to hand to a backend's ``SequenceRunner`` (one CUDA graph).
+        With ``collect`` off the launches are made as they are asked for and the sequence stays empty."""
+        if not collect:
+            yield []
+            return
+        if self.collected is not None:
+            raise RuntimeError("launches are being collected already")
+        self.collected = calls = []
+        try:
+            yield calls
+        finally:
+            self.collected = None
 
     def __call__(self, name: str, n: int, **given) -> None:
         bound = self.bound.get(name)
@@ -275,7 +294,12 @@ class Launches:
             bound = self.bound[name] = (recorder() if recorder else kernel), arguments
         launch, arguments = bound
         arrays = self.arrays
-        launch(n, *[given[a] if a in given else arrays[a] for a in arguments])
+        bound_arrays = [given[a] if a in given else arrays[a] for a in arguments]
+        if self.collected is not None:
+            if n > 0:
+                self.collected.append((launch, n, bound_arrays))
+            return
+        launch(n, *bound_arrays)
 
     def active(self, name: str, n_active: int, **given) -> None:
         """Launch ``name`` for the first ``n_active`` particles of the active list only (``codegen.active``)."""

@@ -31,15 +31,33 @@ class ReductionTree:
             rows = -(-rows // COMBINE)
         arrays["partials"] = self.levels[0][1]
 
-    def rows(self, first: str = "reduce") -> np.ndarray:
-        """Rows of partial results over all particles (a few hundred at most), as float64 on the host; the
-        first level by ``first`` (``reduce``: every slot; ``reduce_smoothing``: the density pass's)."""
+    @property
+    def last_rows(self) -> int:
+        """Rows of the last level, which the host merges."""
+        return self.levels[-1][0]
+
+    @property
+    def last(self):
+        """The last level's device array."""
+        return self.levels[-1][1]
+
+    def launch(self, first: str = "reduce") -> None:
+        """The tree's launches down to its last level: the first level by ``first`` (``reduce``: every slot;
+        ``reduce_smoothing``: the density pass's), then the combine passes."""
         self.launches(first, self.blocks)
         for (_, source), (rows, target) in zip(self.levels[:-1], self.levels[1:]):
             self.launches("combine", rows * SLOTS, source=source, target=target)
+
+    def read(self) -> np.ndarray:
+        """The last level's rows (a few hundred at most), as float64 on the host."""
         rows, last = self.levels[-1]
         flat = self.backend.to_numpy(last).astype(np.float64)
         return flat[: rows * SLOTS].reshape(rows, -1)
+
+    def rows(self, first: str = "reduce") -> np.ndarray:
+        """Rows of partial results over all particles: ``launch`` then ``read``."""
+        self.launch(first)
+        return self.read()
 
     @staticmethod
     def merge(rows: np.ndarray) -> dict:

@@ -430,7 +430,13 @@ class Simulation:
             for name, f in table.FIELDS.items():
                 if f.role == table.TREE:
                     self.arrays[name] = be.array(f.kind, 1)
-        rows.set_int(reduce_rows=self.reduction.blocks)
+        rows.set_int(reduce_rows=self.reduction.blocks, reduce_last_rows=self.reduction.last_rows)
+        # the global step's launches in one sequence without a host round trip (one CUDA graph where the runner
+        # captures one): where no host decision falls inside a step (no open axis whose bounding box the grid
+        # needs, no tree, a single process)
+        self.run_sequence = be.sequence_runner()
+        self.step_in_one_sequence = (not self.individual and not self.DISTRIBUTED and not self.config.uses_gravity
+                                and all(domain.periodic[:dim]))
         rows.allocate()
         self.h_loops = 0.0  # neighbour loops of the h iteration, summed over particles and steps
         self.thermal_limited_steps = 0  # steps whose length the thermal time step set
@@ -598,21 +604,26 @@ class Simulation:
             self.grid.refresh_h_max()
         with self._phase("host sync"):
             red = self._merge("reduce_smoothing")
-            self.h_loops += red["h_loops"]
-            if red["not_converged"] > 0:
-                raise SimulationError(self._unconverged_cause(int(red["not_converged"])))
-            if red["bad_pressure"] > 0:
-                raise SimulationError(f"the pressure of {int(red['bad_pressure'])} particles is "
-                                      f"negative at t = {self.time:.6g}: their thermal energy went negative (a "
-                                      "non-conservative formulation at a hot/cold contact, or a time step too long)")
-            if red["grid_too_small"] > 0:
-                raise UserError("a smoothing length reached half the periodic box: the box is too small for "
-                                "the resolution (use more particles across it, or fewer neighbours)")
-            self.h_max = red["h_max"]
-            self.rows.set(h_max=self.h_max, level_reach=red["level_reach"])
+            self._smoothing_done(red)
             self.rows.upload()
         self._after_density()
         return n_active
+
+    def _smoothing_done(self, red: dict) -> None:
+        """After a density pass, from a reduction that counts its status: the h iteration's failures stop the
+        run; its neighbour loops are counted; the largest h and the levels' reach go to the parameter rows."""
+        self.h_loops += red["h_loops"]
+        if red["not_converged"] > 0:
+            raise SimulationError(self._unconverged_cause(int(red["not_converged"])))
+        if red["bad_pressure"] > 0:
+            raise SimulationError(f"the pressure of {int(red['bad_pressure'])} particles is "
+                                  f"negative at t = {self.time:.6g}: their thermal energy went negative (a "
+                                  "non-conservative formulation at a hot/cold contact, or a time step too long)")
+        if red["grid_too_small"] > 0:
+            raise UserError("a smoothing length reached half the periodic box: the box is too small for "
+                            "the resolution (use more particles across it, or fewer neighbours)")
+        self.h_max = red["h_max"]
+        self.rows.set(h_max=self.h_max, level_reach=red["level_reach"])
 
     def _before_forces(self) -> None:
         """After the drift, before the grid (a distributed run moves particles between ranks and refreshes its
@@ -663,8 +674,8 @@ class Simulation:
             self.gravity_pass(n_active)
         return n_active
 
-    def _reduce(self, step: int, dt: float, active: int | None = None) -> Diagnostics:
-        self.reduced = red = self._merge()
+    def _reduce(self, step: int, dt: float, active: int | None = None, merged: dict | None = None) -> Diagnostics:
+        self.reduced = red = self._merge() if merged is None else merged
         self.h_max = red["h_max"]
         self.h_min = red["h_min"]
         self.bbox = (red["x_min"], red["x_max"])
@@ -715,6 +726,8 @@ class Simulation:
         if self.thermal_limits_next:  # the step allowed was the thermal one
             self.thermal_limited_steps += 1
         self.rows.set(dt=dt, half_dt=0.5 * dt)
+        if self.step_in_one_sequence and not self.profile:
+            return self._step_in_one_sequence(dt)
         with self._phase("integrate"):
             self.rows.upload(reals_only=True)
             self.launches("kick_drift", self.n)
@@ -733,6 +746,37 @@ class Simulation:
         self.updates += self.particle_count
         with self._phase("host sync"):
             return self._reduce(self.step_count, dt)
+
+    def _step_in_one_sequence(self, dt: float) -> Diagnostics:
+        """``step``'s launches in one sequence with no host round trip between them: the largest h and the
+        levels' reach go from the density pass's reduction to the force pass on the device
+        (``publish_smoothing``), and the h iteration's status is checked after the step, on the step's own
+        reduction, which counts the same status (the force pass and the kicks leave it and h as they are). The
+        same launches in the same order as ``step``, so the same bits; a failed h iteration stops the run one
+        force pass and kick later than there. Where the runner collects (``run_sequence``: a CUDA graph on
+        Warp, where asked for) the launches are handed to it together, else made as they are asked for."""
+        self.rows.upload(reals_only=True)  # dt, which kick_drift reads
+        with self.launches.collecting(self.run_sequence.collects) as calls:
+            self.launches("kick_drift", self.n)
+            # the grid's parameters uploaded now: in a collected sequence before its first launch runs, which
+            # reads none of them
+            self._build_grid(self.h_max)
+            self.launches("density_pass", self.n)
+            self.grid.refresh_h_max()
+            self.reduction.launch("reduce_smoothing")
+            self.launches("publish_smoothing", 1, target=self.reduction.last)
+            self.launches("force_pass", self.n)
+            self.launches("kick", self.n)
+            if self.config.uses_switches:
+                self.launches("dissipation_switches", self.n)
+            self.reduction.launch("reduce")
+        self.run_sequence(calls)
+        merged = self.reduction.merge(self.reduction.read())
+        self._smoothing_done(merged)
+        self.time += dt
+        self.step_count += 1
+        self.updates += self.particle_count
+        return self._reduce(self.step_count, dt, merged=merged)
 
     # ------------------------------------------------------------------ individual time steps
     def _limit(self, n_active: int) -> None:

@@ -83,9 +83,26 @@ class Backend:
     def synchronize(self) -> None:
         pass
 
+    def sequence_runner(self) -> "SequenceRunner":
+        """A runner of collected launch sequences (``Launches.collecting``) for one caller: by default each
+        launch in turn; a framework that can capture a sequence as one graph replays it (Warp on CUDA)."""
+        return SequenceRunner()
+
     def nbytes(self, array: Any) -> int:
         """Device bytes of an array."""
         raise NotImplementedError
+
+
+class SequenceRunner:
+    """Runs a collected sequence of launches (launch, n, arrays) in order."""
+
+    # whether a step's launches are collected and handed over as one sequence (to capture it as a graph); if
+    # not, they are made as they are asked for, so the device starts on the first while the host issues the rest
+    collects = False
+
+    def __call__(self, calls: list) -> None:
+        for launch, n, arrays in calls:
+            launch(n, *arrays)
 
 
 def kernel_source(item: Callable, kinds: dict[str, str], head: str, call_indent: str, over: str | None = None,

@@ -4,6 +4,7 @@ Warp's CPU backend runs a kernel on one thread; on CUDA one thread per particle.
 """
 
 
+import itertools
 import os
 import typing
 from typing import Any, Callable
@@ -12,7 +13,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..source import codegen, fields
-from .base import Backend, kernel_source
+from .base import Backend, SequenceRunner, kernel_source
 
 
 def _import_warp():
@@ -39,6 +40,9 @@ class WarpBackend(Backend):
         self._types = {fields.REAL: self.real, fields.VEC: self.vec, fields.INT: wp.int32}
         # GPUSPH_WARP_LAUNCH=plain: every launch through wp.launch, which packs every argument anew
         self.recorded_launch = os.environ.get("GPUSPH_WARP_LAUNCH", "recorded") != "plain"
+        # GPUSPH_WARP_GRAPH=on: a step's collected launches captured and replayed as CUDA graphs (off by
+        # default: measured slower, see GraphRunner)
+        self.graphs = device == "cuda" and os.environ.get("GPUSPH_WARP_GRAPH", "off") == "on"
 
     def primitives(self) -> dict[str, Any]:
         wp = self.wp
@@ -114,6 +118,46 @@ class WarpBackend(Backend):
 
     def nbytes(self, array: Any) -> int:
         return int(array.capacity)
+
+    def sequence_runner(self) -> SequenceRunner:
+        return GraphRunner(self.wp, self.wp_device) if self.graphs else SequenceRunner()
+
+
+class GraphRunner(SequenceRunner):
+    """A caller's launch sequences, each captured once as a CUDA graph (``wp.capture_begin`` / ``capture_end``)
+    and replayed with ``wp.capture_launch``: one host call for the whole sequence instead of one per kernel,
+    and the GPU runs the kernels back to back. A graph holds its launches' sizes and arrays by value, so a
+    sequence is replayed only where every launch, size and array is the one captured (the key); the carried
+    arrays and their spares alternate at each grid build, so the sequences of a run alternate too, and the
+    last ``GRAPHS`` are kept. The entries hold the sequences' arrays, so the ids in their keys stay theirs.
+
+    Not the default: the step's host work (collecting its launches, the key) then all comes before the GPU
+    starts, where launch by launch the GPU starts on the first kernel while the host issues the rest; on an
+    H100 the global step of 97,336 particles was 6% slower with graphs (docs/results.md)."""
+
+    collects = True
+    GRAPHS = 4
+
+    def __init__(self, wp, device):
+        self.wp, self.device = wp, device
+        self.captured: dict[tuple, tuple] = {}  # key -> (graph, the calls it was captured from)
+        self.captures = 0  # graphs captured so far
+
+    def __call__(self, calls: list) -> None:
+        key = tuple(itertools.chain.from_iterable((id(launch), n, *map(id, arrays)) for launch, n, arrays in calls))
+        entry = self.captured.pop(key, None)
+        if entry is None:
+            if len(self.captured) >= self.GRAPHS:
+                self.captured.pop(next(iter(self.captured)))
+            self.wp.capture_begin(self.device)
+            try:
+                super().__call__(calls)
+            finally:
+                graph = self.wp.capture_end(self.device)
+            entry = (graph, calls)
+            self.captures += 1
+        self.captured[key] = entry  # the most recent last: the oldest goes first
+        self.wp.capture_launch(entry[0])
 
 
 class RecordedLaunch:

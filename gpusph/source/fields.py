@@ -268,6 +268,8 @@ INT_PARAMETERS = (
     ("ncells", 1, "cells in all"),
     ("max_h_iterations", 1, ""),
     ("reduce_rows", 1, "rows of the first reduction level (each sums every reduce_rows-th particle)"),
+    ("reduce_last_rows", 1, "rows of the reduction tree's last level (merged by the host, or on the device by "
+     "publish_smoothing)"),
     ("nscan_blocks", 1, "blocks of the exclusive scan"),
     ("nscan_groups", 1, "groups of blocks of the exclusive scan"),
     ("tick", 1, "individual time steps: the clock, in ticks since the synchronisation point"),

@@ -182,3 +182,18 @@ def combine(t, source, target):
         else:
             merged = fmin(merged, value)
     target[b * N_REDUCED + slot] = merged
+
+
+@launch(when="global_steps")
+def publish_smoothing(k, target, params, iparams):
+    """(One thread) the largest h and the levels' reach merged from the last level of a ``reduce_smoothing``
+    tree (``target``) into the parameter row the force pass reads (P_H_MAX, P_LEVEL_REACH), on the device: a
+    step then needs no host round trip between its two passes. Maxima, so the values are those the host's
+    merge gives."""
+    h_max = target[R_H_MAX]
+    reach = target[R_LEVEL_REACH]
+    for b in range(1, iparams[I_REDUCE_LAST_ROWS]):
+        h_max = fmax(h_max, target[b * N_REDUCED + R_H_MAX])
+        reach = fmax(reach, target[b * N_REDUCED + R_LEVEL_REACH])
+    params[P_H_MAX] = h_max
+    params[P_LEVEL_REACH] = reach
