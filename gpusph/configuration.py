@@ -12,7 +12,6 @@ backends and the NumPy binding (``gpusph.host``) both come through here.
 from __future__ import annotations
 
 import contextlib
-
 import hashlib
 from dataclasses import astuple, dataclass
 from typing import Any, Callable

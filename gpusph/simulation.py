@@ -435,8 +435,8 @@ class Simulation:
         # captures one): where no host decision falls inside a step (no open axis whose bounding box the grid
         # needs, no tree, a single process)
         self.run_sequence = be.sequence_runner()
-        self.step_in_one_sequence = (not self.individual and not self.DISTRIBUTED and not self.config.uses_gravity
-                                and all(domain.periodic[:dim]))
+        self.step_in_one_sequence = (not self.individual and not self.DISTRIBUTED
+                                     and not self.config.uses_gravity and all(domain.periodic[:dim]))
         rows.allocate()
         self.h_loops = 0.0  # neighbour loops of the h iteration, summed over particles and steps
         self.thermal_limited_steps = 0  # steps whose length the thermal time step set
