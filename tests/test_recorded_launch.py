@@ -13,7 +13,7 @@ import pytest
 
 from gpusph import Simulation
 from gpusph.backends import make_backend
-from gpusph.backends.warp_backend import RecordedLaunch
+from gpusph.backends.warp_backend import PinnedUploads, RecordedLaunch
 from gpusph.run import build_scene
 
 from conftest import DEVICES, require_device
@@ -84,3 +84,26 @@ def test_two_runs_in_one_process_keep_their_own_arrays(device):
     shared = _with_launch_path(device, True, in_turn)
     for name in solo:
         assert np.array_equal(solo[name], shared[name], equal_nan=True), name
+
+
+def test_pinned_uploads_give_the_pageable_uploads_bits(monkeypatch):
+    """Warp on CUDA: the parameter rows uploaded through the ring of pinned buffers (``PinnedUploads``, queued
+    on the stream, a buffer reused only after its copy ran) give the bits of the pageable copies, over
+    individual steps that upload several times a sub-step, with a ring of one buffer (every upload waits for
+    the one before) and of the default size."""
+    device = require_device("cuda")
+    backend = make_backend("warp", device, "f64")
+
+    def run(pinned):
+        monkeypatch.setattr(backend, "pinned_uploads", pinned)
+        sim = _sedov(device)
+        sim.run(0.008)
+        return sim.step_count, by_id(sim.particles())
+
+    pageable = run(False)
+    for ring in (1, PinnedUploads.RING):
+        monkeypatch.setattr(PinnedUploads, "RING", ring)
+        steps, state = run(True)
+        assert steps == pageable[0]
+        for name in state:
+            assert np.array_equal(state[name], pageable[1][name], equal_nan=True), name

@@ -43,6 +43,8 @@ class WarpBackend(Backend):
         # GPUSPH_WARP_GRAPH=on: a step's collected launches captured and replayed as CUDA graphs (off by
         # default: measured slower, see GraphRunner)
         self.graphs = device == "cuda" and os.environ.get("GPUSPH_WARP_GRAPH", "off") == "on"
+        # GPUSPH_WARP_UPLOAD=pageable: small uploads to CUDA through a new pageable host array each time
+        self.pinned_uploads = os.environ.get("GPUSPH_WARP_UPLOAD", "pinned") != "pageable"
 
     def primitives(self) -> dict[str, Any]:
         wp = self.wp
@@ -110,6 +112,16 @@ class WarpBackend(Backend):
 
     def copy_into(self, target: Any, values: np.ndarray) -> None:
         dtype = np.int32 if target.dtype == self.wp.int32 else self.np_real
+        if target.device.is_cpu:  # its numpy() is its memory, and a CPU launch has finished when it returns
+            view = target.numpy()
+            view[...] = np.asarray(values, dtype=dtype).reshape(view.shape)
+            return
+        if self.pinned_uploads and target.size <= PinnedUploads.LARGEST:
+            uploads = getattr(target, "_gpusph_uploads", None)
+            if uploads is None:
+                uploads = target._gpusph_uploads = PinnedUploads(self.wp, target)
+            uploads(target, np.asarray(values, dtype=dtype))
+            return
         host = self.wp.array(np.ascontiguousarray(values, dtype=dtype), dtype=target.dtype, device="cpu")
         self.wp.copy(target, host)
 
@@ -121,6 +133,34 @@ class WarpBackend(Backend):
 
     def sequence_runner(self) -> SequenceRunner:
         return GraphRunner(self.wp, self.wp_device) if self.graphs else SequenceRunner()
+
+
+class PinnedUploads:
+    """The small host-to-device copies of one array (the parameter rows, several times a step) through a ring
+    of pinned host buffers. A copy from pageable memory lets the driver make the host wait for the stream to
+    reach it (it stages the data), a host round trip in the middle of a step's launches; one from pinned
+    memory is queued like a launch. A buffer is written again only after its last copy has run (an event
+    recorded behind it; with RING buffers and a step's few uploads the wait is almost never a wait)."""
+
+    RING = 4
+    LARGEST = 1 << 16  # elements: larger arrays (initial conditions, restores) go through pageable memory
+
+    def __init__(self, wp, target):
+        self.wp = wp
+        self.buffers = [wp.empty(target.shape, dtype=target.dtype, device="cpu", pinned=True)
+                        for _ in range(self.RING)]
+        self.views = [buffer.numpy() for buffer in self.buffers]  # a CPU array's numpy() is its memory
+        self.events = [None] * self.RING
+        self.next = 0
+
+    def __call__(self, target, values: np.ndarray) -> None:
+        k = self.next
+        self.next = (k + 1) % self.RING
+        if self.events[k] is not None:
+            self.wp.synchronize_event(self.events[k])
+        self.views[k][...] = values.reshape(self.views[k].shape)
+        self.wp.copy(target, self.buffers[k])
+        self.events[k] = self.wp.get_stream(target.device).record_event()
 
 
 class GraphRunner(SequenceRunner):
