@@ -588,10 +588,13 @@ class Simulation:
         self.rows.set_int(cell_test=int(h >= CELL_TEST_H_RANGE * self.h_min))
         self.grid.build(h, self.bbox, self.rows, levels)
 
-    def density_pass(self, keep_grid: bool = False) -> int:
+    def density_pass(self, keep_grid: bool = False, smoothing_on_device: bool = False) -> int:
         """The grid for the current largest h (or, with ``keep_grid``, the one built earlier, every walk
         reaching as far farther as particles may have drifted since), then pass 1 (h iteration, density,
-        pressure, ...) for the active particles (all with the global step); returns how many were active."""
+        pressure, ...) for the active particles (all with the global step); returns how many were active.
+        With ``smoothing_on_device`` the largest h and the levels' reach go from the pass's reduction to the
+        parameter row on the device (``publish_smoothing``), with no host round trip, and the h iteration's
+        status is left to the caller (``_smoothing_done``) on a later reduction that counts the same status."""
         with self._phase("grid"):
             if keep_grid:
                 self.rows.set(walk_skin=self.skin)
@@ -603,9 +606,12 @@ class Simulation:
             self._launch_active("density_pass", n_active)
             self.grid.refresh_h_max()
         with self._phase("host sync"):
-            red = self._merge("reduce_smoothing")
-            self._smoothing_done(red)
-            self.rows.upload()
+            if smoothing_on_device:
+                self.reduction.launch("reduce_smoothing")
+                self.launches("publish_smoothing", 1, target=self.reduction.last)
+            else:
+                self._smoothing_done(self._merge("reduce_smoothing"))
+                self.rows.upload()
         self._after_density()
         return n_active
 
@@ -667,8 +673,8 @@ class Simulation:
                     self.tree_builds = self.grid_builds
             self._launch_active("gravity_pass", self.n if n_active is None else n_active)
 
-    def compute_forces(self, keep_grid: bool = False) -> int:
-        n_active = self.density_pass(keep_grid)
+    def compute_forces(self, keep_grid: bool = False, smoothing_on_device: bool = False) -> int:
+        n_active = self.density_pass(keep_grid, smoothing_on_device)
         self.force_pass(n_active)
         if self.config.uses_gravity:
             self.gravity_pass(n_active)
@@ -720,63 +726,48 @@ class Simulation:
 
     # ------------------------------------------------------------------ stepping
     def step(self, dt: float) -> Diagnostics:
-        """Advance by dt (the caller keeps dt within the Courant limit, see ``run``): the global step."""
+        """Advance by dt (the caller keeps dt within the Courant limit, see ``run``): the global step.
+
+        Where no host decision falls inside a step (``step_in_one_sequence``) its launches are one sequence with
+        no host round trip: the largest h and the levels' reach go from the density pass's reduction to the
+        force pass on the device, and the h iteration's status is checked after the step on the step's own
+        reduction, which counts the same status (the force pass and the kicks leave it and h as they are). The
+        same launches in the same order, so the same bits; a failed h iteration stops the run one force pass
+        and kick later. Where the runner collects (``run_sequence``: a CUDA graph on Warp, where asked for) the
+        launches are handed to it together (the grid's parameters are then uploaded before the first runs,
+        which reads none of them), else made as they are asked for."""
         if self.individual:
             raise UserError("step(dt) is the global step: with time_steps = individual, advance with run()")
         if self.thermal_limits_next:  # the step allowed was the thermal one
             self.thermal_limited_steps += 1
         self.rows.set(dt=dt, half_dt=0.5 * dt)
-        if self.step_in_one_sequence and not self.profile:
-            return self._step_in_one_sequence(dt)
-        with self._phase("integrate"):
-            self.rows.upload(reals_only=True)
-            self.launches("kick_drift", self.n)
-        if not all(self.domain.periodic[:self.domain.dim]):
-            with self._phase("host sync"):
-                red = self._merge()
-                self.bbox = (red["x_min"], red["x_max"])
-        self._before_forces()
-        self.compute_forces()
-        with self._phase("integrate"):
-            self.launches("kick", self.n)
-            if self.config.uses_switches:
-                self.launches("dissipation_switches", self.n)
+        one_sequence = self.step_in_one_sequence and not self.profile
+        with self.launches.collecting(one_sequence and self.run_sequence.collects) as calls:
+            with self._phase("integrate"):
+                self.rows.upload(reals_only=True)
+                self.launches("kick_drift", self.n)
+            if not all(self.domain.periodic[:self.domain.dim]):
+                with self._phase("host sync"):
+                    red = self._merge()
+                    self.bbox = (red["x_min"], red["x_max"])
+            self._before_forces()
+            self.compute_forces(smoothing_on_device=one_sequence)
+            with self._phase("integrate"):
+                self.launches("kick", self.n)
+                if self.config.uses_switches:
+                    self.launches("dissipation_switches", self.n)
+            if one_sequence:
+                self.reduction.launch("reduce")
+        self.run_sequence(calls)
+        merged = None
+        if one_sequence:
+            merged = self.reduction.merge(self.reduction.read())
+            self._smoothing_done(merged)
         self.time += dt
         self.step_count += 1
         self.updates += self.particle_count
         with self._phase("host sync"):
-            return self._reduce(self.step_count, dt)
-
-    def _step_in_one_sequence(self, dt: float) -> Diagnostics:
-        """``step``'s launches in one sequence with no host round trip between them: the largest h and the
-        levels' reach go from the density pass's reduction to the force pass on the device
-        (``publish_smoothing``), and the h iteration's status is checked after the step, on the step's own
-        reduction, which counts the same status (the force pass and the kicks leave it and h as they are). The
-        same launches in the same order as ``step``, so the same bits; a failed h iteration stops the run one
-        force pass and kick later than there. Where the runner collects (``run_sequence``: a CUDA graph on
-        Warp, where asked for) the launches are handed to it together, else made as they are asked for."""
-        self.rows.upload(reals_only=True)  # dt, which kick_drift reads
-        with self.launches.collecting(self.run_sequence.collects) as calls:
-            self.launches("kick_drift", self.n)
-            # the grid's parameters uploaded now: in a collected sequence before its first launch runs, which
-            # reads none of them
-            self._build_grid(self.h_max)
-            self.launches("density_pass", self.n)
-            self.grid.refresh_h_max()
-            self.reduction.launch("reduce_smoothing")
-            self.launches("publish_smoothing", 1, target=self.reduction.last)
-            self.launches("force_pass", self.n)
-            self.launches("kick", self.n)
-            if self.config.uses_switches:
-                self.launches("dissipation_switches", self.n)
-            self.reduction.launch("reduce")
-        self.run_sequence(calls)
-        merged = self.reduction.merge(self.reduction.read())
-        self._smoothing_done(merged)
-        self.time += dt
-        self.step_count += 1
-        self.updates += self.particle_count
-        return self._reduce(self.step_count, dt, merged=merged)
+            return self._reduce(self.step_count, dt, merged=merged)
 
     # ------------------------------------------------------------------ individual time steps
     def _limit(self, n_active: int) -> None:

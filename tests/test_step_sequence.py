@@ -1,6 +1,7 @@
-"""The global step's launches in one sequence without a host round trip (``Simulation._step_in_one_sequence``):
-made as they are asked for, or collected and handed over together (on Warp's CUDA device, where asked for with
-``GPUSPH_WARP_GRAPH=on``, captured as one CUDA graph: ``gpusph.backends.warp_backend.GraphRunner``).
+"""The global step's launches in one sequence without a host round trip (``Simulation.step`` where
+``step_in_one_sequence``): made as they are asked for, or collected and handed over together (on Warp's CUDA
+device, where asked for with ``GPUSPH_WARP_GRAPH=on``, captured as one CUDA graph:
+``gpusph.backends.warp_backend.GraphRunner``).
 
 The largest h and the levels' reach then go from the density pass's reduction to the force pass on the device
 (``publish_smoothing``) and the h iteration's status is checked after the step, so the step must give the bits

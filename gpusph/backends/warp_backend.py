@@ -172,8 +172,8 @@ class GraphRunner(SequenceRunner):
     last ``GRAPHS`` are kept. The entries hold the sequences' arrays, so the ids in their keys stay theirs.
 
     Not the default: the step's host work (collecting its launches, the key) then all comes before the GPU
-    starts, where launch by launch the GPU starts on the first kernel while the host issues the rest; on an
-    H100 the global step of 97,336 particles was 6% slower with graphs (docs/results.md)."""
+    starts, where launch by launch the GPU starts on the first kernel while the host issues the rest; measured
+    slower (docs/results.md, "The global step without a host round trip")."""
 
     collects = True
     GRAPHS = 4

@@ -192,10 +192,10 @@ class DistributedSimulation(Simulation):
         self.exchange_times["download"] += wallclock.perf_counter() - started
         self._redistribute(own)
 
-    def compute_forces(self, keep_grid: bool = False) -> int:
+    def compute_forces(self, keep_grid: bool = False, smoothing_on_device: bool = False) -> int:
         for _ in range(8):
             try:
-                n_active = super().compute_forces(keep_grid)
+                n_active = super().compute_forces(keep_grid, smoothing_on_device)
                 self._own_before = None  # kept grids: a redo starts from the particles as they are then
                 return n_active
             except _HaloTooNarrow:
